@@ -1,0 +1,23 @@
+# core/: one small library a concern; dependencies point toward geometry and base.
+function(pcm_library name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  add_library(${name} STATIC ${ARG_SOURCES})
+  target_include_directories(${name} PUBLIC ${PROJECT_SOURCE_DIR})
+  target_link_libraries(${name} PUBLIC ${ARG_DEPS})
+endfunction()
+
+pcm_library(pcm_base SOURCES base/status.cc base/job_context.cc)
+pcm_library(pcm_geometry SOURCES geometry/point_batch.cc geometry/box.cc
+            DEPS pcm_base Eigen3::Eigen)
+pcm_library(pcm_io SOURCES io/ply_reader.cc io/text_readers.cc io/point_file.cc io/ply_writer.cc
+            io/mesh_file.cc
+            DEPS pcm_geometry FastFloat::fast_float)
+pcm_library(pcm_octree SOURCES octree/node_key.cc octree/octree.cc octree/adjacency.cc
+            DEPS pcm_geometry TBB::tbb)
+pcm_library(pcm_sampling SOURCES sampling/surface_sampler.cc DEPS pcm_io)
+pcm_library(pcm_features SOURCES features/pca.cc features/classify.cc features/plane_fit.cc
+            DEPS pcm_octree)
+pcm_library(pcm_simplify SOURCES simplify/budget.cc simplify/leaf_selection.cc
+            simplify/orientation.cc simplify/simplify.cc
+            DEPS pcm_features TBB::tbb)
+pcm_library(pcm_pipeline SOURCES pipeline/simplify_job.cc DEPS pcm_simplify pcm_io)
