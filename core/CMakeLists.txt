@@ -7,13 +7,16 @@ function(pcm_library name)
 endfunction()
 
 pcm_library(pcm_base SOURCES base/status.cc base/job_context.cc)
-pcm_library(pcm_geometry SOURCES geometry/point_batch.cc geometry/box.cc
-            DEPS pcm_base Eigen3::Eigen)
-pcm_library(pcm_io SOURCES io/ply_reader.cc io/text_readers.cc io/point_file.cc io/ply_writer.cc
-            io/mesh_file.cc
+pcm_library(pcm_geometry SOURCES geometry/point_batch.cc geometry/box.cc geometry/kd_tree.cc
+            geometry/hilbert.cc
+            DEPS pcm_base Eigen3::Eigen nanoflann::nanoflann)
+pcm_library(pcm_io SOURCES io/file_reader.cc io/format_detect.cc io/io_errors.cc io/mesh_file.cc
+            io/mesh_ply.cc io/off_format.cc io/ply_header.cc io/ply_reader.cc io/ply_records.cc
+            io/ply_vertex_reader.cc io/ply_writer.cc io/point_file.cc io/text_fields.cc
+            io/text_readers.cc
             DEPS pcm_geometry FastFloat::fast_float)
-pcm_library(pcm_octree SOURCES octree/node_key.cc octree/octree.cc octree/adjacency.cc
-            DEPS pcm_geometry TBB::tbb)
+pcm_library(pcm_octree SOURCES octree/node_key.cc octree/octree.cc octree/octree_build.cc
+            octree/adjacency.cc DEPS pcm_geometry TBB::tbb)
 pcm_library(pcm_sampling SOURCES sampling/surface_sampler.cc DEPS pcm_io)
 pcm_library(pcm_features SOURCES features/pca.cc features/classify.cc features/plane_fit.cc
             DEPS pcm_octree)

@@ -1,9 +1,9 @@
 # One test executable per core module (tests/ mirrors core/); ctest runs each as one test.
 set(PCM_TEST_DATA_DIR ${CMAKE_CURRENT_SOURCE_DIR}/data)
 
-add_library(pcm_test_support STATIC support/test_support.cc)
+add_library(pcm_test_support STATIC support/test_support.cc support/models.cc)
 target_include_directories(pcm_test_support PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(pcm_test_support PUBLIC pcm_io GTest::gtest)
+target_link_libraries(pcm_test_support PUBLIC pcm_io pcm_sampling GTest::gtest)
 target_compile_definitions(pcm_test_support PUBLIC PCM_TEST_DATA_DIR="${PCM_TEST_DATA_DIR}")
 
 # pcm_test(NAME SOURCES a.cc b.cc DEPS libs... [TIMEOUT seconds])

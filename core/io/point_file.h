@@ -22,7 +22,15 @@ struct ReadOptions {
 // Opens `path` for chunked reading. Errors name the file and, for content errors, the line
 // (text formats) or byte offset (binary) and what was wrong. INVALID_ARGUMENT for malformed
 // content (including zero points, NaN/infinite coordinates, more or fewer points than declared),
-// NOT_FOUND for a missing file. Header errors are reported here; body errors by Next().
+// NOT_FOUND for a missing file. Header errors are reported here; body errors by Next(), and a
+// source that failed returns the same error from every later Next().
+//
+// What is read: PLY `vertex` x y z (any scalar type), nx ny nz when all three exist, `feature`
+// (0 flat, 1 crease, 2 corner) as Feature tags; other properties and elements are skipped, and
+// ascii PLY has one record per line (blank lines allowed). XYZ: 3 or 6 columns, fixed by the
+// first data line. OFF: the vertices of an "OFF" file, or with normals of an "NOFF" file.
+// Trailing data is detected only when `vertex` is the last element (OFF: when there are no
+// faces). The file is read through a 1 MiB buffer, never whole; chunk_points 0 counts as 1.
 Result<std::unique_ptr<PointSource>> OpenPointFile(const std::string& path,
                                                    const ReadOptions& options = {});
 
@@ -32,7 +40,17 @@ struct PlyWriteOptions {
 };
 
 // Opens a sink that writes binary little-endian PLY to `path`. Data goes to a temporary file
-// beside `path`, renamed over it on Commit(); without Commit nothing is left behind.
+// beside `path` ("<path>.tmp-XXXXXX", mode 0644), renamed over it on Commit(); without Commit
+// nothing is left behind. The output is deterministic: the same points give the same bytes,
+// however they are chunked.
+//
+// The header ends with a padding comment ("comment pcm-padding...") whose length makes room for
+// any vertex count, so Commit() rewrites the header in place; readers here drop that comment.
+// Errors: a comment with a line break (INVALID_ARGUMENT, here); a chunk lacking the attributes
+// (FAILED_PRECONDITION) or with a non-finite coordinate (INVALID_ARGUMENT, nothing of that
+// chunk is written); write failures name the path and strerror, RESOURCE_EXHAUSTED for a full
+// disk or file-size limit. After a write failure every call returns it; Write or Commit after
+// Commit is FAILED_PRECONDITION.
 Result<std::unique_ptr<PointSink>> OpenPlyWriter(const std::string& path,
                                                  const PlyWriteOptions& options);
 

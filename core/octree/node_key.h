@@ -5,12 +5,36 @@
 #pragma once
 
 #include <array>
+#include <bit>
 #include <cassert>
 #include <cstdint>
 
 namespace pcm {
 
 inline constexpr int kMaxOctreeDepth = 21;  // 3 * 21 + 1 sentinel bit = 64 bits
+
+// Spreads the low kMaxOctreeDepth (21) bits of v so that bit i moves to bit 3i: the x, y or z
+// share of a Morton path (shift the result left by 2, 1 or 0).
+constexpr uint64_t MortonSpread3(uint32_t v) {
+  uint64_t w = v & 0x1fffffu;
+  w = (w | w << 32) & 0x1f00000000ffffULL;
+  w = (w | w << 16) & 0x1f0000ff0000ffULL;
+  w = (w | w << 8) & 0x100f00f00f00f00fULL;
+  w = (w | w << 4) & 0x10c30c30c30c30c3ULL;
+  w = (w | w << 2) & 0x1249249249249249ULL;
+  return w;
+}
+
+// The inverse of MortonSpread3: gathers bits 0, 3, 6, ... of v into the low 21 bits.
+constexpr uint32_t MortonCompact3(uint64_t v) {
+  v &= 0x1249249249249249ULL;
+  v = (v ^ (v >> 2)) & 0x10c30c30c30c30c3ULL;
+  v = (v ^ (v >> 4)) & 0x100f00f00f00f00fULL;
+  v = (v ^ (v >> 8)) & 0x1f0000ff0000ffULL;
+  v = (v ^ (v >> 16)) & 0x1f00000000ffffULL;
+  v = (v ^ (v >> 32)) & 0x1fffffULL;
+  return static_cast<uint32_t>(v);
+}
 
 struct Cell {
   uint32_t x = 0, y = 0, z = 0;
@@ -25,23 +49,34 @@ class NodeKey {
   static NodeKey FromCell(int level, Cell cell);
 
   constexpr uint64_t value() const { return value_; }
-  int level() const;
+  int level() const { return (std::bit_width(value_) - 1) / 3; }
   uint64_t path() const { return value_ ^ (uint64_t{1} << (3 * level())); }
   Cell cell() const;
 
   // REQUIRES: level() < kMaxOctreeDepth, octant < 8.
   NodeKey Child(int octant) const {
+    assert(level() < kMaxOctreeDepth);
     assert(octant >= 0 && octant < 8);
     return NodeKey((value_ << 3) | static_cast<uint64_t>(octant));
   }
   // REQUIRES: not the root.
-  NodeKey Parent() const { return NodeKey(value_ >> 3); }
+  NodeKey Parent() const {
+    assert(value_ > 1);
+    return NodeKey(value_ >> 3);
+  }
   int Octant() const { return static_cast<int>(value_ & 7); }
   // The ancestor (or self) at `level`. REQUIRES: level <= level().
   NodeKey AncestorAt(int level) const { return NodeKey(value_ >> (3 * (this->level() - level))); }
   bool Contains(NodeKey other) const {
     return other.level() >= level() && other.AncestorAt(level()) == *this;
   }
+
+  // The half-open interval [MortonBegin(), MortonEnd()) of kMaxOctreeDepth paths (Morton codes
+  // of the finest cells) that this node covers: path << 3 * (kMaxOctreeDepth - level). Nodes
+  // that do not contain one another have disjoint intervals; sorting such nodes by MortonBegin()
+  // puts them in Morton (depth-first, octant 0..7) order, whatever their levels.
+  uint64_t MortonBegin() const { return path() << (3 * (kMaxOctreeDepth - level())); }
+  uint64_t MortonEnd() const { return (path() + 1) << (3 * (kMaxOctreeDepth - level())); }
 
   friend constexpr bool operator==(NodeKey a, NodeKey b) { return a.value_ == b.value_; }
   friend constexpr auto operator<=>(NodeKey a, NodeKey b) { return a.value_ <=> b.value_; }

@@ -1,1 +1,173 @@
-// placeholder
+#include "core/octree/octree.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+#include "core/octree/octree_build.h"
+
+namespace pcm {
+
+Cube Cube::Around(const Box3f& box, double margin) {
+  if (box.IsEmpty()) return Cube{};
+  const Vec3d lo = box.min.cast<double>();
+  const Vec3d hi = box.max.cast<double>();
+  const Vec3d centre = 0.5 * (lo + hi);
+  const double extent = (hi - lo).maxCoeff();
+  Cube cube;
+  cube.side = extent > 0.0 ? extent * (1.0 + 2.0 * margin)
+                           : std::max(1.0, std::ldexp(centre.cwiseAbs().maxCoeff(), -20));
+  cube.min = centre - Vec3d::Constant(0.5 * cube.side);
+  return cube;
+}
+
+Cell Cube::CellOf(const Vec3f& p, int level) const {
+  assert(level >= 0 && level <= kMaxOctreeDepth);
+  const double scale = std::ldexp(1.0 / side, level);
+  const double max_cell = static_cast<double>((1u << level) - 1);
+  return Cell{octree_internal::QuantizeAxis(p.x(), min.x(), scale, max_cell),
+              octree_internal::QuantizeAxis(p.y(), min.y(), scale, max_cell),
+              octree_internal::QuantizeAxis(p.z(), min.z(), scale, max_cell)};
+}
+
+double Cube::CellSide(int level) const { return std::ldexp(side, -level); }
+
+Vec3d Cube::NodeMin(NodeKey key) const {
+  const Cell c = key.cell();
+  return min + CellSide(key.level()) * Vec3d(c.x, c.y, c.z);
+}
+
+Octree Octree::Build(PointBatch& points, const OctreeOptions& options) {
+  return Build(points, Cube::Around(BoundingBox(points.positions()), options.margin), options);
+}
+
+Octree Octree::Build(PointBatch& points, const Cube& root, const OctreeOptions& options) {
+  Octree tree;
+  tree.root_ = root;
+  tree.leaves_ = octree_internal::BuildLeaves(points, root, options);
+  tree.leaf_first_codes_.resize(tree.leaves_.size());
+  tree.leaf_levels_.resize(tree.leaves_.size());
+  for (size_t i = 0; i < tree.leaves_.size(); ++i) {
+    tree.leaf_first_codes_[i] = tree.leaves_[i].key.MortonBegin();
+    tree.leaf_levels_[i] = static_cast<uint8_t>(tree.leaves_[i].key.level());
+  }
+  return tree;
+}
+
+int64_t Octree::FindLeafContaining(NodeKey key) const {
+  const uint64_t code = key.MortonBegin();
+  const auto it = std::upper_bound(leaf_first_codes_.begin(), leaf_first_codes_.end(), code);
+  if (it == leaf_first_codes_.begin()) return -1;
+  const auto i = static_cast<int64_t>(it - leaf_first_codes_.begin()) - 1;
+  const NodeKey leaf = leaves_[i].key;
+  return leaf.level() <= key.level() && code < leaf.MortonEnd() ? i : -1;
+}
+
+int64_t Octree::LastLeafAtOrBefore(uint64_t code, uint32_t hint) const {
+  // Bracket the answer in [lo, hi) by doubling steps away from the hint, then binary search.
+  const uint64_t* const codes = leaf_first_codes_.data();
+  const auto n = static_cast<int64_t>(leaf_first_codes_.size());
+  int64_t lo;  // codes[lo] <= code, or lo == -1
+  int64_t hi;  // codes[hi] > code, or hi == n
+  if (codes[hint] <= code) {
+    lo = hint;
+    hi = hint + 1;
+    for (int64_t step = 1; hi < n && codes[hi] <= code; step *= 2) {
+      lo = hi;
+      hi = std::min(n, hi + step);
+    }
+  } else {
+    hi = hint;
+    lo = int64_t{hint} - 1;
+    for (int64_t step = 1; lo >= 0 && codes[lo] > code; step *= 2) {
+      hi = lo;
+      lo = std::max<int64_t>(-1, lo - step);
+    }
+  }
+  // Branch-free: the last i in (lo, hi) with codes[i] <= code, else lo.
+  int64_t len = hi - lo - 1;
+  while (len > 0) {
+    const int64_t half = len / 2;
+    const bool right = codes[lo + 1 + half] <= code;
+    lo = right ? lo + 1 + half : lo;
+    len = right ? len - half - 1 : half;
+  }
+  return lo;
+}
+
+namespace {
+
+// The first max-depth codes of the 6 face- and 12 edge-adjacent cells of `key` at its level that
+// lie inside the root; returns how many.
+int AdjacentCellCodes(NodeKey key, std::array<uint64_t, 18>& codes) {
+  const int level = key.level();
+  const Cell c = key.cell();
+  const uint32_t last = (1u << level) - 1;
+  const int shift = 3 * (kMaxOctreeDepth - level);
+  // Per axis, the code shares of coordinates c - 1, c, c + 1, and whether each is inside.
+  auto shares = [&](uint32_t v, int axis_shift, std::array<uint64_t, 3>& share,
+                    std::array<bool, 3>& inside) {
+    for (int k = 0; k < 3; ++k) {
+      inside[k] = (k != 0 || v > 0) && (k != 2 || v < last);
+      share[k] = inside[k] ? (MortonSpread3(v + k - 1) << axis_shift) << shift : 0;
+    }
+  };
+  std::array<uint64_t, 3> sx, sy, sz;
+  std::array<bool, 3> ix, iy, iz;
+  shares(c.x, 2, sx, ix);
+  shares(c.y, 1, sy, iy);
+  shares(c.z, 0, sz, iz);
+  int count = 0;
+  for (int dx = 0; dx < 3; ++dx) {
+    for (int dy = 0; dy < 3; ++dy) {
+      for (int dz = 0; dz < 3; ++dz) {
+        const int nonzero = (dx != 1) + (dy != 1) + (dz != 1);
+        if (nonzero == 0 || nonzero == 3) continue;  // self and the 8 vertex directions
+        if (ix[dx] && iy[dy] && iz[dz]) codes[count++] = sx[dx] | sy[dy] | sz[dz];
+      }
+    }
+  }
+  return count;
+}
+
+}  // namespace
+
+void Octree::Neighbours(uint32_t leaf, std::vector<uint32_t>& out) const {
+  out.clear();
+  const int level = leaf_levels_[leaf];
+  std::array<uint64_t, 18> codes;
+  const int code_count = AdjacentCellCodes(leaves_[leaf].key, codes);
+  // Code intervals learnt so far: found leaves' and empty gaps between leaves. A cell whose
+  // first code lies inside one needs no search (a cell in a gap has no neighbour leaf either).
+  std::array<uint64_t, 18> known_begin, known_size;
+  int known_count = 0;
+  std::array<uint32_t, 18> found;
+  int found_count = 0;
+  for (int c = 0; c < code_count; ++c) {
+    const uint64_t code = codes[c];
+    bool known = false;
+    for (int f = 0; f < known_count; ++f) known |= code - known_begin[f] < known_size[f];
+    if (known) continue;
+    const int64_t i = LastLeafAtOrBefore(code, leaf);
+    const uint64_t begin = i >= 0 ? leaf_first_codes_[i] : 0;
+    const int leaf_level = i >= 0 ? leaf_levels_[i] : 0;
+    const uint64_t end = i >= 0 ? begin + (uint64_t{1} << (3 * (kMaxOctreeDepth - leaf_level))) : 0;
+    if (code >= end) {
+      // [end, next leaf's first code) holds no points.
+      const auto next = static_cast<size_t>(i + 1);
+      known_begin[known_count] = end;
+      known_size[known_count++] =
+          (next < leaves_.size() ? leaf_first_codes_[next] : ~uint64_t{0}) - end;
+    } else if (leaf_level <= level) {
+      known_begin[known_count] = begin;
+      known_size[known_count++] = end - begin;
+      found[found_count++] = static_cast<uint32_t>(i);
+    }
+    // Else leaf i is finer and inside the cell: the cell is subdivided, no neighbour.
+  }
+  // Distinct by construction: a found leaf's interval excludes the codes searched after it.
+  std::sort(found.begin(), found.begin() + found_count);
+  out.assign(found.begin(), found.begin() + found_count);
+}
+
+}  // namespace pcm

@@ -26,9 +26,18 @@ struct Cube {
   Vec3d min = Vec3d::Zero();
   double side = 1.0;
 
-  // The cube of ALGORITHMS.md §1 around `box`; a box of zero extent gets side 1.
+  // The cube of ALGORITHMS.md §1 around `box`: side = largest extent * (1 + 2 * margin), centred
+  // on the box centre, computed in double. A box of zero extent (a single distinct point) gets
+  // side max(1, 2^-20 * largest |centre coordinate|), so the point sits mid-cube even at huge
+  // coordinates; an empty box gets the default cube (min 0, side 1).
+  // REQUIRES: a finite box, margin >= 0.
   static Cube Around(const Box3f& box, double margin);
-  // Integer cell of p at `level`, clamped into [0, 2^level).
+  // Integer cell of p at `level`, clamped into [0, 2^level): per axis
+  // floor((p - min) * ldexp(1 / side, level)), evaluated in double. Scaling by a power of two is
+  // exact, so CellOf(p, l) == CellOf(p, kMaxOctreeDepth) >> (kMaxOctreeDepth - l) for every l.
+  // Octree::Build quantises with the same arithmetic: a leaf holds exactly the points whose
+  // CellOf at the leaf's level is the leaf's cell. NaN coordinates map to cell 0.
+  // REQUIRES: level <= kMaxOctreeDepth.
   Cell CellOf(const Vec3f& p, int level) const;
   // Side of a cell at `level`.
   double CellSide(int level) const;
@@ -45,11 +54,15 @@ struct Leaf {
 class Octree {
  public:
   // Builds the tree over `points` and reorders them in place (all attributes) so that each
-  // leaf's points are contiguous and leaves appear in Morton (key) order. Deterministic: the
-  // result does not depend on the number of threads. REQUIRES: points.size() < 2^32.
+  // leaf's points are contiguous and leaves appear in Morton order (ascending
+  // NodeKey::MortonBegin()); empty nodes are never created, so zero points give zero leaves.
+  // Deterministic: the result does not depend on the number of threads. Runs in parallel with
+  // TBB. Memory besides the batch: the tree (about 25 bytes a leaf) and, while building, up to
+  // 2.4 MB of scratch per thread. Time O(N * depth).
+  // REQUIRES: points.size() < 2^32, finite positions, 0 <= options.max_depth <= kMaxOctreeDepth.
   static Octree Build(PointBatch& points, const OctreeOptions& options);
   // As above with a given root cube (refinement's shifted cube, tiles of a global tree).
-  // REQUIRES: every point lies inside `root`.
+  // Points should lie inside `root`; any outside are clamped into its boundary cells (CellOf).
   static Octree Build(PointBatch& points, const Cube& root, const OctreeOptions& options);
 
   const Cube& root() const { return root_; }
@@ -57,17 +70,25 @@ class Octree {
 
   // Index of the leaf whose cell contains the cell `key` (a leaf at key's level or above), or -1
   // when that space is empty or subdivided further than key.
+  // O(log leaves).
   int64_t FindLeafContaining(NodeKey key) const;
 
   // Face (6 directions) and edge (12 directions) neighbours of leaf `leaf` (ALGORITHMS.md §1):
   // in each direction, the leaf at the same or a coarser level that contains the adjacent
   // cell at this leaf's level. Indices into leaves(), ascending, without duplicates.
+  // Replaces the contents of `out`. Thread-safe (const). Searches start at `leaf`, so the cost is
+  // logarithmic in the Morton distance to each neighbour, not in the number of leaves.
   void Neighbours(uint32_t leaf, std::vector<uint32_t>& out) const;
 
  private:
+  // The last leaf whose first max-depth code is <= code, or -1, by galloping search outward from
+  // leaf `hint`: the cost is logarithmic in the distance from the hint.
+  int64_t LastLeafAtOrBefore(uint64_t code, uint32_t hint) const;
+
   Cube root_;
   std::vector<Leaf> leaves_;
   std::vector<uint64_t> leaf_first_codes_;  // leaves' first max-depth codes, for binary search
+  std::vector<uint8_t> leaf_levels_;        // leaves' levels, to spare decoding keys in searches
 };
 
 // The symmetric leaf adjacency: a and b are adjacent when either is the other's neighbour.
@@ -80,7 +101,9 @@ struct LeafAdjacency {
   }
 };
 
-// Builds the adjacency in parallel with TBB; deterministic.
+// Builds the adjacency in parallel with TBB; deterministic (rows do not depend on the number of
+// threads). Transient memory besides the result: 5 bytes a leaf plus 4 bytes a directed
+// Neighbours entry.
 LeafAdjacency BuildLeafAdjacency(const Octree& octree);
 
 }  // namespace pcm

@@ -1,1 +1,270 @@
-// placeholder
+#include "core/simplify/leaf_selection.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <vector>
+
+#include <Eigen/Geometry>
+#include <Eigen/LU>
+
+#include "core/geometry/box.h"
+
+namespace pcm {
+namespace {
+
+Vec3d Signed(const Vec3d& normal, const Vec3d& towards) {
+  return normal.dot(towards) >= 0 ? normal : Vec3d(-normal);
+}
+
+// Point on both planes nearest to `near`.
+Vec3d CreaseLinePoint(const Vec3d& n1, const Vec3d& p1, const Vec3d& n2, const Vec3d& p2,
+                      const Vec3d& near) {
+  Eigen::Matrix2d a;
+  a << n1.dot(n1), n1.dot(n2), n1.dot(n2), n2.dot(n2);
+  const Eigen::Vector2d b(n1.dot(p1 - near), n2.dot(p2 - near));
+  const Eigen::Vector2d x = a.ldlt().solve(b);
+  return near + x[0] * n1 + x[1] * n2;
+}
+
+void FrameCrease(const PlaneFit& fit, LeafGeometry& g) {
+  const Vec3d n1 = fit.planes[0].normal, n2 = fit.planes[1].normal;
+  g.direction = n1.cross(n2).normalized();
+  g.anchor = CreaseLinePoint(n1, fit.planes[0].point, n2, fit.planes[1].point, g.mean);
+  const Vec3d outward = g.anchor - g.mean;
+  for (int k = 0; k < 2; ++k) {
+    g.plane_normals[k] = Signed(fit.planes[k].normal, outward);
+    g.plane_points[k] = fit.planes[k].point;
+  }
+  g.plane_count = 2;
+  const Vec3d sum = g.plane_normals[0] + g.plane_normals[1];
+  if (sum.norm() > 1e-6) g.normal = sum.normalized();
+}
+
+bool FrameCorner(const PlaneFit& fit, LeafGeometry& g) {
+  Eigen::Matrix3d normals;
+  Vec3d offsets;
+  for (int k = 0; k < 3; ++k) {
+    normals.row(k) = fit.planes[k].normal.transpose();
+    offsets[k] = fit.planes[k].normal.dot(fit.planes[k].point);
+  }
+  if (std::abs(normals.determinant()) < 0.05) return false;  // nearly sharing a line
+  g.anchor = normals.partialPivLu().solve(offsets);
+  Vec3d outward = g.anchor - g.mean;
+  if (outward.norm() < 1e-12) outward = g.normal;
+  Vec3d sum = Vec3d::Zero();
+  for (int k = 0; k < 3; ++k) {
+    g.plane_normals[k] = Signed(fit.planes[k].normal, outward);
+    g.plane_points[k] = fit.planes[k].point;
+    sum += g.plane_normals[k];
+  }
+  g.plane_count = 3;
+  if (sum.norm() > 1e-6) g.normal = sum.normalized();
+  return true;
+}
+
+}  // namespace
+
+LeafGeometry MakeLeafGeometry(const LeafFeatures& features) {
+  LeafGeometry g;
+  g.mean = features.eigen.mean;
+  g.normal = features.eigen.e0();
+  g.leaf_class =
+      features.leaf_class == LeafClass::kSpecial ? LeafClass::kFlat : features.leaf_class;
+  if (g.leaf_class == LeafClass::kCrease && features.fit.plane_count >= 2) {
+    FrameCrease(features.fit, g);
+  } else if (g.leaf_class == LeafClass::kCorner && features.fit.plane_count == 3) {
+    if (!FrameCorner(features.fit, g)) g.plane_count = 0;
+  }
+  return g;
+}
+
+uint32_t FlatLeafWeight(double l0, const KeepCounts& counts) {
+  return l0 > counts.flat_three_above_l0 ? 3 : l0 > counts.flat_two_above_l0 ? 2 : 1;
+}
+
+namespace {
+
+// Appends points of the leaf by farthest-point sampling, starting from `seeds` (already emitted)
+// or, without seeds, from the point nearest the mean. Calls emit(index) for each chosen point.
+template <typename Emit>
+void SpreadPoints(std::span<const Vec3f> points, std::span<const Vec3d> seeds, const Vec3d& mean,
+                  uint32_t count, Emit emit) {
+  if (count == 0) return;
+  const size_t n = points.size();
+  std::vector<double> distance(n, std::numeric_limits<double>::infinity());
+  auto absorb = [&](const Vec3d& q) {
+    for (size_t i = 0; i < n; ++i) {
+      distance[i] = std::min(distance[i], (points[i].cast<double>() - q).squaredNorm());
+    }
+  };
+  for (const Vec3d& s : seeds) absorb(s);
+  for (uint32_t chosen = 0; chosen < count; ++chosen) {
+    size_t best = 0;
+    if (seeds.empty() && chosen == 0) {
+      double nearest = std::numeric_limits<double>::infinity();
+      for (size_t i = 0; i < n; ++i) {
+        const double d = (points[i].cast<double>() - mean).squaredNorm();
+        if (d < nearest) nearest = d, best = i;
+      }
+    } else {
+      for (size_t i = 1; i < n; ++i) {
+        if (distance[i] > distance[best]) best = i;
+      }
+    }
+    emit(best);
+    distance[best] = -1;  // taken
+    absorb(points[best].cast<double>());
+    distance[best] = -1;
+  }
+}
+
+int NearestPlaneOf(const LeafGeometry& g, const Vec3d& p) {
+  int best = 0;
+  double best_distance = std::numeric_limits<double>::infinity();
+  for (int k = 0; k < g.plane_count; ++k) {
+    const double d = std::abs(g.plane_normals[k].dot(p - g.plane_points[k]));
+    if (d < best_distance) best_distance = d, best = k;
+  }
+  return best;
+}
+
+// Crease line points: `m` points evenly over the leaf's extent along the crease.
+bool CreaseLinePoints(std::span<const Vec3f> points, const LeafGeometry& g, uint32_t m,
+                      std::vector<Vec3d>& line) {
+  double t_min = std::numeric_limits<double>::infinity(), t_max = -t_min, nearest = t_max * -1;
+  for (const Vec3f& p : points) {
+    const Vec3d d = p.cast<double>() - g.anchor;
+    const double t = d.dot(g.direction);
+    t_min = std::min(t_min, t);
+    t_max = std::max(t_max, t);
+    nearest = std::min(nearest, (d - t * g.direction).norm());
+  }
+  // The fitted line must run through the leaf, not beside it.
+  if (!(nearest <= 0.25 * BoundingBox(points).Diagonal())) return false;
+  for (uint32_t j = 0; j < m; ++j) {
+    const double t = t_min + (j + 0.5) / m * (t_max - t_min);
+    line.push_back(g.anchor + t * g.direction);
+  }
+  return true;
+}
+
+// The three crease rays leaving a corner: a point half-way along each, inside the leaf.
+void CornerRayPoints(std::span<const Vec3f> points, const LeafGeometry& g, std::vector<Vec3d>& rays,
+                     std::vector<Vec3d>& ray_normals) {
+  static constexpr int kPairs[3][2] = {{0, 1}, {0, 2}, {1, 2}};
+  for (const auto& pair : kPairs) {
+    const Vec3d na = g.plane_normals[pair[0]], nb = g.plane_normals[pair[1]];
+    Vec3d d = na.cross(nb).normalized();
+    double reach_plus = 0, reach_minus = 0;
+    for (const Vec3f& p : points) {
+      const Vec3d q = p.cast<double>();
+      const int plane = NearestPlaneOf(g, q);
+      if (plane != pair[0] && plane != pair[1]) continue;
+      const double t = (q - g.anchor).dot(d);
+      reach_plus = std::max(reach_plus, t);
+      reach_minus = std::max(reach_minus, -t);
+    }
+    if (reach_minus > reach_plus) d = -d;
+    const double reach = std::max(reach_plus, reach_minus);
+    if (!(reach > 0)) continue;
+    rays.push_back(g.anchor + 0.5 * reach * d);
+    ray_normals.push_back((na + nb).normalized());
+  }
+}
+
+// Thesis §4.4.5 without planes: the corner direction is the signed eigen axis with the longest
+// one-sided reach; the top point is the mean of the three points furthest along it.
+Vec3d ThesisCornerTop(std::span<const Vec3f> points, const Vec3d& mean, const Vec3d& normal,
+                      Vec3d& direction) {
+  direction = normal;
+  std::vector<double> along(points.size());
+  for (size_t i = 0; i < points.size(); ++i)
+    along[i] = (points[i].cast<double>() - mean).dot(direction);
+  const auto [lo, hi] = std::minmax_element(along.begin(), along.end());
+  if (-*lo > *hi) {
+    direction = -direction;
+    for (double& a : along) a = -a;
+  }
+  std::vector<size_t> order(points.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  const size_t top = std::min<size_t>(3, order.size());
+  std::partial_sort(order.begin(), order.begin() + top, order.end(), [&](size_t a, size_t b) {
+    return along[a] > along[b] || (along[a] == along[b] && a < b);
+  });
+  Vec3d sum = Vec3d::Zero();
+  for (size_t i = 0; i < top; ++i) sum += points[order[i]].cast<double>();
+  return sum / static_cast<double>(top);
+}
+
+void Emit(PointBatch& out, const Vec3d& position, const Vec3d& normal, Feature tag, int8_t sign) {
+  out.Append(position.cast<float>(), (normal * sign).cast<float>(), tag);
+}
+
+void SelectFlat(std::span<const Vec3f> points, const LeafGeometry& g, uint32_t keep, Feature tag,
+                int8_t sign, PointBatch& out) {
+  SpreadPoints(points, {}, g.mean, keep,
+               [&](size_t i) { Emit(out, points[i].cast<double>(), g.normal, tag, sign); });
+}
+
+void SelectCrease(std::span<const Vec3f> points, const LeafGeometry& g, uint32_t keep, int8_t sign,
+                  PointBatch& out) {
+  std::vector<Vec3d> line;
+  const uint32_t on_line = keep <= 2 ? keep : keep >= 8 ? 3 : 2;
+  if (g.plane_count != 2 || !CreaseLinePoints(points, g, on_line, line)) {
+    SelectFlat(points, g, keep, Feature::kCrease, sign, out);
+    return;
+  }
+  for (const Vec3d& p : line) Emit(out, p, g.normal, Feature::kCrease, sign);
+  SpreadPoints(points, line, g.mean, keep - on_line, [&](size_t i) {
+    const Vec3d q = points[i].cast<double>();
+    Emit(out, q, g.plane_normals[NearestPlaneOf(g, q)], Feature::kFlat, sign);
+  });
+}
+
+void SelectCorner(std::span<const Vec3f> points, const LeafGeometry& g, uint32_t keep, int8_t sign,
+                  PointBatch& out) {
+  std::vector<Vec3d> chosen;
+  std::vector<Vec3d> rays, ray_normals;
+  if (g.plane_count == 3) {
+    chosen.push_back(g.anchor);
+    Emit(out, g.anchor, g.normal, Feature::kCorner, sign);
+    CornerRayPoints(points, g, rays, ray_normals);
+  } else {
+    Vec3d direction;
+    const Vec3d top = ThesisCornerTop(points, g.mean, g.normal, direction);
+    chosen.push_back(top);
+    Emit(out, top, direction, Feature::kCorner, sign);
+  }
+  for (size_t r = 0; r < rays.size() && chosen.size() < keep; ++r) {
+    chosen.push_back(rays[r]);
+    Emit(out, rays[r], ray_normals[r], Feature::kCrease, sign);
+  }
+  const uint32_t rest = keep - static_cast<uint32_t>(std::min<size_t>(chosen.size(), keep));
+  SpreadPoints(points, chosen, g.mean, rest, [&](size_t i) {
+    const Vec3d q = points[i].cast<double>();
+    const Vec3d n = g.plane_count == 3 ? g.plane_normals[NearestPlaneOf(g, q)] : g.normal;
+    Emit(out, q, n, g.plane_count == 3 ? Feature::kFlat : Feature::kCrease, sign);
+  });
+}
+
+}  // namespace
+
+void SelectLeafPoints(std::span<const Vec3f> points, const LeafGeometry& geometry, uint32_t keep,
+                      int8_t sign, PointBatch& out) {
+  if (keep == 0 || points.empty()) return;
+  keep = std::min<uint32_t>(keep, static_cast<uint32_t>(points.size()));
+  switch (geometry.leaf_class) {
+    case LeafClass::kCrease:
+      SelectCrease(points, geometry, keep, sign, out);
+      break;
+    case LeafClass::kCorner:
+      SelectCorner(points, geometry, keep, sign, out);
+      break;
+    default:
+      SelectFlat(points, geometry, keep, Feature::kFlat, sign, out);
+      break;
+  }
+}
+
+}  // namespace pcm

@@ -1,1 +1,425 @@
-// placeholder
+#include "core/simplify/simplify.h"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <vector>
+
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+
+#include "core/base/random.h"
+#include "core/features/pca.h"
+#include "core/geometry/hilbert.h"
+#include "core/simplify/budget.h"
+#include "core/simplify/orientation.h"
+
+namespace pcm {
+namespace {
+
+constexpr uint32_t kNotMerged = std::numeric_limits<uint32_t>::max();
+
+using Clock = std::chrono::steady_clock;
+double SecondsSince(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+// What the later steps need of each leaf, kept small: a job may have millions of leaves.
+struct LeafSummary {
+  LeafClass leaf_class = LeafClass::kSpecial;  // from the leaf's own points
+  ClassRule rule = ClassRule::kSpecial;
+  // The class the leaf is simplified as: its own, or for a special leaf the class of its
+  // neighbourhood (its points and its neighbours').
+  LeafClass acts_as = LeafClass::kFlat;
+  float l0 = 0;
+  uint32_t merged_into = kNotMerged;  // special leaves: the crease or corner leaf taking them
+};
+
+struct LeafTable {
+  std::vector<LeafSummary> summaries;
+  std::vector<LeafFrame> frames;
+};
+
+std::span<const Vec3f> LeafPoints(const PointBatch& cloud, const Leaf& leaf) {
+  return cloud.positions().subspan(leaf.begin, leaf.count);
+}
+
+uint64_t LeafSeed(const SimplifyOptions& options, const Leaf& leaf) {
+  return SeedFor(options.seed, leaf.key.value());
+}
+
+bool IsFeature(LeafClass c) { return c == LeafClass::kCrease || c == LeafClass::kCorner; }
+
+// Everything the analysis of one leaf reads: the cloud, the tree and the options.
+struct AnalysisInputs {
+  const PointBatch& cloud;
+  const Octree& octree;
+  const SimplifyOptions& options;
+};
+
+LeafFeatures AnalyzeOwnPoints(const AnalysisInputs& in, size_t leaf) {
+  const Leaf& l = in.octree.leaves()[leaf];
+  return AnalyzeLeaf(LeafPoints(in.cloud, l), in.options.classify, LeafSeed(in.options, l));
+}
+
+// A special leaf is analysed over its neighbourhood: its points and its neighbours' (§4.4.6,
+// "handled by their neighbours"). `scratch` is reused between calls.
+LeafFeatures AnalyzeNeighbourhood(const AnalysisInputs& in, const LeafAdjacency& adjacency,
+                                  size_t leaf, std::vector<Vec3f>& scratch) {
+  const auto leaves = in.octree.leaves();
+  const auto own = LeafPoints(in.cloud, leaves[leaf]);
+  scratch.assign(own.begin(), own.end());
+  for (uint32_t j : adjacency.Of(static_cast<uint32_t>(leaf))) {
+    const auto theirs = LeafPoints(in.cloud, leaves[j]);
+    scratch.insert(scratch.end(), theirs.begin(), theirs.end());
+  }
+  ClassifyOptions classify = in.options.classify;
+  classify.special_below = 0;
+  LeafFeatures features = AnalyzeLeaf(scratch, classify, LeafSeed(in.options, leaves[leaf]));
+  if (scratch.size() < in.options.classify.special_below) {
+    features.leaf_class = LeafClass::kFlat;  // isolated: too few points around to say more
+    features.fit.plane_count = 0;
+  }
+  return features;
+}
+
+float TopZ(std::span<const Vec3f> points) {
+  float top = -std::numeric_limits<float>::infinity();
+  for (const Vec3f& p : points) top = std::max(top, p.z());
+  return top;
+}
+
+// Whether the crease line or corner apex found around a special leaf runs through the leaf itself
+// (within half a cell of one of its points); a leaf beside a crease lies on one of its faces.
+bool FeatureCrossesLeaf(const LeafGeometry& g, std::span<const Vec3f> points, double cell_side) {
+  if (g.plane_count < 2) return true;  // classified without planes: nothing to check against
+  double nearest = std::numeric_limits<double>::infinity();
+  for (const Vec3f& p : points) {
+    const Vec3d d = p.cast<double>() - g.anchor;
+    const double off =
+        g.plane_count == 2 ? (d - d.dot(g.direction) * g.direction).norm() : d.norm();
+    nearest = std::min(nearest, off);
+  }
+  return nearest <= 0.5 * cell_side;
+}
+
+template <typename Body>
+void ForEachLeaf(size_t leaves, Body body) {
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, leaves, 256), [&](const auto& range) {
+    for (size_t i = range.begin(); i != range.end(); ++i) body(i);
+  });
+}
+
+LeafTable AnalyzeLeaves(const AnalysisInputs& in) {
+  const auto leaves = in.octree.leaves();
+  LeafTable table;
+  table.summaries.resize(leaves.size());
+  table.frames.resize(leaves.size());
+  ForEachLeaf(leaves.size(), [&](size_t i) {
+    const auto points = LeafPoints(in.cloud, leaves[i]);
+    LeafFrame& frame = table.frames[i];
+    frame.top_z = TopZ(points);
+    if (points.size() < in.options.classify.special_below) {
+      frame.centroid = AnalyzePoints(points).mean.cast<float>();
+      return;  // resolved with its neighbours, once all leaves are known
+    }
+    const LeafFeatures features = AnalyzeOwnPoints(in, i);
+    table.summaries[i] = {features.leaf_class, features.rule, features.leaf_class,
+                          static_cast<float>(features.eigen.l0()), kNotMerged};
+    frame.normal = MakeLeafGeometry(features).normal.cast<float>();
+    frame.centroid = features.eigen.mean.cast<float>();
+  });
+  return table;
+}
+
+// Special leaves (thesis §4.4.6): classified by their neighbourhood; a crease or corner one
+// merges into the nearest crease or corner leaf next to it, if any; the others are simplified
+// by their neighbourhood's class from their own points.
+void ResolveSpecialLeaves(const AnalysisInputs& in, const LeafAdjacency& adjacency,
+                          LeafTable& table) {
+  tbb::enumerable_thread_specific<std::vector<Vec3f>> scratch;
+  ForEachLeaf(in.octree.leaves().size(), [&](size_t i) {
+    LeafSummary& summary = table.summaries[i];
+    if (summary.leaf_class != LeafClass::kSpecial) return;
+    const LeafFeatures around = AnalyzeNeighbourhood(in, adjacency, i, scratch.local());
+    const LeafGeometry geometry = MakeLeafGeometry(around);
+    summary.l0 = static_cast<float>(around.eigen.l0());
+    table.frames[i].normal = geometry.normal.cast<float>();
+    const Leaf& leaf = in.octree.leaves()[i];
+    const bool feature_inside = FeatureCrossesLeaf(geometry, LeafPoints(in.cloud, leaf),
+                                                   in.octree.root().CellSide(leaf.key.level()));
+    summary.acts_as = feature_inside ? around.leaf_class : LeafClass::kFlat;
+    if (!IsFeature(summary.acts_as)) return;
+    const Vec3f& centroid = table.frames[i].centroid;
+    float nearest = std::numeric_limits<float>::infinity();
+    for (uint32_t j : adjacency.Of(static_cast<uint32_t>(i))) {
+      if (!IsFeature(table.summaries[j].leaf_class)) continue;  // own class: never special
+      const float d = (table.frames[j].centroid - centroid).squaredNorm();
+      if (d < nearest) nearest = d, summary.merged_into = j;
+    }
+  });
+}
+
+// The special leaves merged into each leaf, as compressed rows in leaf order.
+struct MergeLists {
+  std::vector<uint32_t> offsets;
+  std::vector<uint32_t> members;
+  std::span<const uint32_t> Of(size_t leaf) const {
+    return {members.data() + offsets[leaf], members.data() + offsets[leaf + 1]};
+  }
+};
+
+MergeLists BuildMergeLists(const LeafTable& table) {
+  const size_t n = table.summaries.size();
+  MergeLists lists;
+  lists.offsets.assign(n + 1, 0);
+  for (const LeafSummary& s : table.summaries) {
+    if (s.merged_into != kNotMerged) ++lists.offsets[s.merged_into + 1];
+  }
+  for (size_t i = 0; i < n; ++i) lists.offsets[i + 1] += lists.offsets[i];
+  lists.members.resize(lists.offsets[n]);
+  std::vector<uint32_t> fill(lists.offsets.begin(), lists.offsets.end() - 1);
+  for (size_t i = 0; i < n; ++i) {
+    const uint32_t target = table.summaries[i].merged_into;
+    if (target != kNotMerged) lists.members[fill[target]++] = static_cast<uint32_t>(i);
+  }
+  return lists;
+}
+
+std::vector<LeafBudget> MakeBudgets(const Octree& octree, const LeafTable& table,
+                                    const MergeLists& merges, const KeepCounts& keep) {
+  const auto leaves = octree.leaves();
+  std::vector<LeafBudget> budgets(leaves.size());
+  for (size_t i = 0; i < leaves.size(); ++i) {
+    const LeafSummary& s = table.summaries[i];
+    LeafBudget& b = budgets[i];
+    if (s.merged_into != kNotMerged) {
+      b = LeafBudget{0, 0, 1};
+      continue;
+    }
+    uint32_t available = leaves[i].count;
+    for (uint32_t m : merges.Of(i)) available += leaves[m].count;
+    const bool special = s.leaf_class == LeafClass::kSpecial;
+    switch (s.acts_as) {
+      case LeafClass::kCrease:
+        b = {keep.crease_minimum, available, keep.feature_weight};
+        break;
+      case LeafClass::kCorner:
+        b = {keep.corner_minimum, available, keep.feature_weight};
+        break;
+      default: {
+        // §4.4.3: curved flat leaves (λ0 above 0.03, 0.075) keep two or three times as many.
+        const uint32_t weight = special ? 1 : FlatLeafWeight(s.l0, keep);
+        b = {0, available, static_cast<float>(weight)};
+      }
+    }
+  }
+  return budgets;
+}
+
+PointBatch SelectPoints(const AnalysisInputs& in, const LeafAdjacency& adjacency,
+                        const LeafTable& table, const MergeLists& merges,
+                        std::span<const uint32_t> keep, std::span<const int8_t> signs) {
+  const auto leaves = in.octree.leaves();
+  const PointBatch& cloud = in.cloud;
+  std::vector<uint64_t> offsets(leaves.size() + 1, 0);
+  for (size_t i = 0; i < leaves.size(); ++i) offsets[i + 1] = offsets[i] + keep[i];
+  PointBatch out(Attributes{.normals = true, .features = true});
+  out.Resize(offsets.back());
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, leaves.size(), 256), [&](const auto& range) {
+    PointBatch chosen(Attributes{.normals = true, .features = true});
+    std::vector<Vec3f> gathered;
+    for (size_t i = range.begin(); i != range.end(); ++i) {
+      if (keep[i] == 0) continue;
+      const LeafSummary& s = table.summaries[i];
+      std::span<const Vec3f> points = LeafPoints(cloud, leaves[i]);
+      LeafGeometry geometry = MakeLeafGeometry(
+          s.leaf_class == LeafClass::kSpecial ? AnalyzeNeighbourhood(in, adjacency, i, gathered)
+                                              : AnalyzeOwnPoints(in, i));
+      if (s.leaf_class == LeafClass::kSpecial) geometry.mean = AnalyzePoints(points).mean;
+      if (!merges.Of(i).empty()) {
+        gathered.assign(points.begin(), points.end());
+        for (uint32_t m : merges.Of(i)) {
+          const auto extra = LeafPoints(cloud, leaves[m]);
+          gathered.insert(gathered.end(), extra.begin(), extra.end());
+        }
+        points = gathered;
+      }
+      chosen.Clear();
+      SelectLeafPoints(points, geometry, keep[i], signs[i], chosen);
+      for (size_t k = 0; k < chosen.size(); ++k) {
+        const size_t at = offsets[i] + k;
+        out.positions()[at] = chosen.positions()[k];
+        out.normals()[at] = chosen.normals()[k].normalized();
+        out.features()[at] = chosen.features()[k];
+      }
+    }
+  });
+  return out;
+}
+
+// Leaves in Hilbert order of their cells: the order in which the budget's rounding is carried.
+std::vector<uint32_t> HilbertOrder(const Octree& octree) {
+  const auto leaves = octree.leaves();
+  std::vector<std::pair<uint64_t, uint32_t>> keyed(leaves.size());
+  ForEachLeaf(leaves.size(), [&](size_t i) {
+    const Cell c = leaves[i].key.cell();
+    const int shift = kMaxOctreeDepth - leaves[i].key.level();
+    keyed[i] = {HilbertIndex(c.x << shift, c.y << shift, c.z << shift, kMaxOctreeDepth),
+                static_cast<uint32_t>(i)};
+  });
+  std::sort(keyed.begin(), keyed.end());
+  std::vector<uint32_t> order(leaves.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = keyed[i].second;
+  return order;
+}
+
+// Budget groups: each leaf's ancestor at the deepest level with at most target / 2 occupied
+// nodes, so that a group keeps about two or more points, spread over it (AllocateBudget). The
+// Hilbert curve visits every octree node's leaves consecutively, as groups must be.
+std::vector<uint64_t> BudgetGroups(const Octree& octree, uint64_t target) {
+  const auto leaves = octree.leaves();
+  int level = 0;
+  for (int l = 1; l <= kMaxOctreeDepth; ++l) {
+    uint64_t nodes = 0, last = 0;
+    for (const Leaf& leaf : leaves) {
+      const uint64_t key = leaf.key.AncestorAt(std::min(l, leaf.key.level())).value();
+      nodes += key != last;
+      last = key;
+    }
+    if (2 * nodes > target) break;
+    level = l;
+  }
+  std::vector<uint64_t> groups(leaves.size());
+  for (size_t i = 0; i < leaves.size(); ++i) {
+    groups[i] = leaves[i].key.AncestorAt(std::min(level, leaves[i].key.level())).value();
+  }
+  return groups;
+}
+
+uint64_t RequestedPoints(const SimplifyOptions& options, uint64_t input, SimplifyStats& stats) {
+  const uint64_t wanted = options.target_points
+                              ? *options.target_points
+                              : static_cast<uint64_t>(std::llround(options.rate * input));
+  if (wanted > input) {
+    stats.target_reached = false;
+    stats.shortfall = "asked for " + std::to_string(wanted) + " points but the cloud has only " +
+                      std::to_string(input);
+    return input;
+  }
+  if (wanted == 0) {
+    stats.target_reached = false;
+    stats.shortfall = "the request rounds to 0 points; keeping 1";
+    return 1;
+  }
+  return wanted;
+}
+
+void CountStats(const Octree& octree, const LeafTable& table, const PointBatch& out,
+                SimplifyStats& stats) {
+  stats.leaves = octree.leaves().size();
+  for (const LeafSummary& s : table.summaries) {
+    ++stats.leaves_by_class[static_cast<int>(s.leaf_class)];
+    ++stats.leaves_by_rule[static_cast<int>(s.rule)];
+    if (s.leaf_class == LeafClass::kSpecial) ++stats.special_acting_as[static_cast<int>(s.acts_as)];
+    if (s.merged_into != kNotMerged) ++stats.special_merged;
+  }
+  for (Feature f : out.features()) ++stats.points_by_feature[static_cast<int>(f)];
+}
+
+}  // namespace
+
+Status ValidateSimplifyOptions(const SimplifyOptions& options) {
+  if (!options.target_points && !(options.rate > 0 && options.rate <= 1)) {
+    return InvalidArgumentError("rate " + std::to_string(options.rate) +
+                                " is outside (0, 1]: it is output points / input points");
+  }
+  if (options.target_points && *options.target_points == 0) {
+    return InvalidArgumentError("target points must be at least 1");
+  }
+  if (options.octree.leaf_capacity < 1) {
+    return InvalidArgumentError("leaf capacity " + std::to_string(options.octree.leaf_capacity) +
+                                " must be at least 1");
+  }
+  if (options.octree.max_depth < 1 || options.octree.max_depth > kMaxOctreeDepth) {
+    return InvalidArgumentError("octree depth " + std::to_string(options.octree.max_depth) +
+                                " must be in [1, " + std::to_string(kMaxOctreeDepth) + "]");
+  }
+  const ClassifyOptions& c = options.classify;
+  for (double v : {c.flat_max_l0, c.crease_min_l2, c.corner_min_l0, c.crease_min_ratio}) {
+    if (!(v >= 0 && v <= 1)) {
+      return InvalidArgumentError("classification threshold " + std::to_string(v) +
+                                  " is outside [0, 1]");
+    }
+  }
+  if (!(c.plane_tolerance > 0 && c.plane_tolerance < 1)) {
+    return InvalidArgumentError("plane tolerance " + std::to_string(c.plane_tolerance) +
+                                " is outside (0, 1)");
+  }
+  return Status::Ok();
+}
+
+LeafClasses ClassifyLeaves(const PointBatch& cloud, const Octree& octree,
+                           const SimplifyOptions& options) {
+  const AnalysisInputs inputs{cloud, octree, options};
+  LeafTable table = AnalyzeLeaves(inputs);
+  ResolveSpecialLeaves(inputs, BuildLeafAdjacency(octree), table);
+  LeafClasses classes;
+  for (const LeafSummary& s : table.summaries) {
+    classes.own.push_back(s.leaf_class);
+    classes.acts_as.push_back(s.acts_as);
+  }
+  return classes;
+}
+
+Result<SimplifyResult> Simplify(PointBatch cloud, const SimplifyOptions& options,
+                                const JobContext& context) {
+  PCM_RETURN_IF_ERROR(ValidateSimplifyOptions(options));
+  if (cloud.empty()) return InvalidArgumentError("the cloud has no points");
+  if (cloud.size() >= std::numeric_limits<uint32_t>::max()) {
+    return ResourceExhaustedError("a single tile holds at most 2^32 - 1 points");
+  }
+  SimplifyResult result;
+  SimplifyStats& stats = result.stats;
+  stats.input_points = cloud.size();
+  stats.requested_rate = options.target_points
+                             ? static_cast<double>(*options.target_points) / cloud.size()
+                             : options.rate;
+  stats.requested_points = RequestedPoints(options, cloud.size(), stats);
+
+  auto start = Clock::now();
+  context.Report(Phase::kBuild, 0, cloud.size());
+  const Octree octree = Octree::Build(cloud, options.octree);
+  stats.seconds_build = SecondsSince(start);
+  if (context.IsCancelled()) return CancelledError("simplify cancelled while building the octree");
+
+  start = Clock::now();
+  context.Report(Phase::kAnalyze, 0, octree.leaves().size());
+  const AnalysisInputs inputs{cloud, octree, options};
+  LeafTable table = AnalyzeLeaves(inputs);
+  const LeafAdjacency adjacency = BuildLeafAdjacency(octree);
+  ResolveSpecialLeaves(inputs, adjacency, table);
+  const std::vector<int8_t> signs = OrientLeaves(table.frames, adjacency);
+  stats.seconds_analyze = SecondsSince(start);
+  if (context.IsCancelled()) return CancelledError("simplify cancelled while analysing leaves");
+
+  start = Clock::now();
+  context.Report(Phase::kSelect, 0, stats.requested_points);
+  const MergeLists merges = BuildMergeLists(table);
+  std::vector<Vec3f> centroids(table.frames.size());
+  for (size_t i = 0; i < centroids.size(); ++i) centroids[i] = table.frames[i].centroid;
+  const std::vector<uint32_t> keep =
+      AllocateBudget(MakeBudgets(octree, table, merges, options.keep), stats.requested_points,
+                     HilbertOrder(octree), BudgetGroups(octree, stats.requested_points), centroids);
+  result.points = SelectPoints(inputs, adjacency, table, merges, keep, signs);
+  stats.seconds_select = SecondsSince(start);
+
+  stats.output_points = result.points.size();
+  stats.achieved_rate = static_cast<double>(stats.output_points) / stats.input_points;
+  CountStats(octree, table, result.points, stats);
+  return result;
+}
+
+}  // namespace pcm

@@ -1,1 +1,3 @@
-
+pcm_test(cli_test SOURCES cli_test.cc DEPS pcm_io nlohmann_json::nlohmann_json)
+target_compile_definitions(cli_test PRIVATE PCM_BINARY="$<TARGET_FILE:pcm>")
+add_dependencies(cli_test pcm)

@@ -1,0 +1,201 @@
+#include "client/commands.h"
+
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <string>
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include "client/progress_bar.h"
+#include "client/summary.h"
+#include "core/geometry/box.h"
+#include "core/io/mesh_file.h"
+#include "core/io/point_file.h"
+#include "core/pipeline/simplify_job.h"
+#include "core/sampling/surface_sampler.h"
+
+namespace pcm::client {
+
+struct Commands::SimplifyArgs {
+  std::string input, output;
+  SimplifyOptions options;
+  uint64_t target_points = 0;
+  bool no_plane_fit = false;
+  int threads = 0;
+  bool json = false;
+};
+
+struct Commands::SampleArgs {
+  std::string mesh, output;
+  uint64_t points = 0;
+  uint64_t seed = 1;
+};
+
+struct Commands::InfoArgs {
+  std::string file;
+  bool json = false;
+};
+
+namespace {
+
+int Fail(const Status& status) {
+  spdlog::error("{}", status.ToString());
+  return 1;
+}
+
+void AddSimplifyFlags(CLI::App& cmd, auto& a) {
+  cmd.add_option("input", a.input, "Dense cloud: PLY, XYZ or OFF")->required();
+  cmd.add_option("output", a.output, "Compact cloud to write (binary PLY)")->required();
+  auto* rate =
+      cmd.add_option("--rate", a.options.rate, "Compaction rate in (0, 1]: output / input points")
+          ->capture_default_str();
+  cmd.add_option("--target-points", a.target_points, "Number of output points (instead of --rate)")
+      ->excludes(rate);
+  cmd.add_option("--seed", a.options.seed, "Seed of every random choice")->capture_default_str();
+  cmd.add_option("--leaf-capacity", a.options.octree.leaf_capacity,
+                 "Subdivide octree nodes holding more points than this")
+      ->capture_default_str();
+  ClassifyOptions& c = a.options.classify;
+  cmd.add_option("--flat-max-l0", c.flat_max_l0, "Table 6: flat if λ0 ≤ this")
+      ->capture_default_str();
+  cmd.add_option("--crease-min-l2", c.crease_min_l2, "Table 6: crease if λ2 ≥ this ...")
+      ->capture_default_str();
+  cmd.add_option("--crease-min-ratio", c.crease_min_ratio, "... and λ0/λ1 ≥ this")
+      ->capture_default_str();
+  cmd.add_option("--corner-min-l0", c.corner_min_l0, "Table 6: corner if λ0 ≥ this")
+      ->capture_default_str();
+  cmd.add_option("--special-below", c.special_below,
+                 "Leaves with fewer points are special (resolved by neighbours)")
+      ->capture_default_str();
+  cmd.add_option("--plane-tolerance", c.plane_tolerance,
+                 "Plane-fit inlier distance, as a share of a leaf's diagonal")
+      ->capture_default_str();
+  cmd.add_flag("--no-plane-fit", a.no_plane_fit, "Classify by Table 6 thresholds alone");
+  cmd.add_option("--threads", a.threads, "Worker threads (0 = all cores)")->capture_default_str();
+  cmd.add_flag("--json", a.json, "Print the summary as JSON on stdout");
+}
+
+}  // namespace
+
+Commands::Commands(CLI::App& app)
+    : simplify_args_(std::make_shared<SimplifyArgs>()),
+      sample_args_(std::make_shared<SampleArgs>()),
+      info_args_(std::make_shared<InfoArgs>()) {
+  simplify_ = app.add_subcommand("simplify", "Make a dense cloud compact, keeping its features");
+  AddSimplifyFlags(*simplify_, *simplify_args_);
+
+  sample_ = app.add_subcommand("sample", "Sample a triangle mesh's surface uniformly by area");
+  sample_->add_option("mesh", sample_args_->mesh, "Mesh: OFF or PLY with faces")->required();
+  sample_->add_option("output", sample_args_->output, "Cloud to write (binary PLY)")->required();
+  sample_->add_option("--points", sample_args_->points, "Number of points")->required();
+  sample_->add_option("--seed", sample_args_->seed, "Seed")->capture_default_str();
+
+  info_ = app.add_subcommand("info", "Format, point count, attributes and bounding box of a cloud");
+  info_->add_option("file", info_args_->file, "Cloud: PLY, XYZ or OFF")->required();
+  info_->add_flag("--json", info_args_->json, "Print as JSON");
+  app.require_subcommand(1);
+}
+
+namespace {
+
+int RunSimplify(auto& a) {
+  if (a.target_points > 0) a.options.target_points = a.target_points;
+  a.options.classify.use_plane_fit = !a.no_plane_fit;
+  auto source = OpenPointFile(a.input, ReadOptions{.read_normals = false});
+  if (!source.ok()) return Fail(source.status());
+  ProgressBar bar(!a.json);
+  JobContext context;
+  context.threads = a.threads;
+  context.on_progress = [&](const Progress& p) { bar.Update(p); };
+  const std::string output = a.output;
+  SinkFactory open_sink = [&](const std::vector<std::string>& comments) {
+    return OpenPlyWriter(output, PlyWriteOptions{{.normals = true, .features = true}, comments});
+  };
+  auto summary = RunSimplifyJob(**source, open_sink, a.options, context);
+  if (!summary.ok()) return Fail(summary.status().WithContext(a.input));
+  if (a.json) {
+    std::cout << SummaryJson(*summary).dump(2) << "\n";
+  } else {
+    std::cout << fmt::format("pcm simplify: {} -> {}\n", a.input, a.output)
+              << SummaryText(*summary);
+  }
+  if (!summary->stats.target_reached) spdlog::warn("{}", summary->stats.shortfall);
+  return 0;
+}
+
+int RunSample(const auto& a) {
+  auto mesh = ReadMesh(a.mesh);
+  if (!mesh.ok()) return Fail(mesh.status());
+  auto source = OpenSurfaceSampler(*mesh, a.points, a.seed);
+  if (!source.ok()) return Fail(source.status().WithContext(a.mesh));
+  auto sink = OpenPlyWriter(a.output, PlyWriteOptions{{.normals = true},
+                                                      {"sampled by pcm sample from " + a.mesh,
+                                                       "pcm seed " + std::to_string(a.seed)}});
+  if (!sink.ok()) return Fail(sink.status());
+  ProgressBar bar(true);
+  uint64_t done = 0;
+  while (true) {
+    auto chunk = (*source)->Next();
+    if (!chunk.ok()) return Fail(chunk.status());
+    if (chunk->empty()) break;
+    if (Status s = (*sink)->Write(*chunk); !s.ok()) return Fail(s);
+    done += chunk->size();
+    bar.Update(Progress{Phase::kWrite, done, a.points});
+  }
+  if (Status s = (*sink)->Commit(); !s.ok()) return Fail(s);
+  std::cout << fmt::format("pcm sample: {} points of {} ({} faces) -> {}\n", done, a.mesh,
+                           mesh->faces.size(), a.output);
+  return 0;
+}
+
+int RunInfo(const auto& a) {
+  auto source = OpenPointFile(a.file);
+  if (!source.ok()) return Fail(source.status());
+  const CloudInfo info = (*source)->info();
+  Box3f box;
+  uint64_t count = 0;
+  while (true) {
+    auto chunk = (*source)->Next();
+    if (!chunk.ok()) return Fail(chunk.status());
+    if (chunk->empty()) break;
+    box.Extend(BoundingBox(chunk->positions()));
+    count += chunk->size();
+  }
+  std::string attributes = "x y z";
+  if (info.attributes.normals) attributes += ", normals";
+  if (info.attributes.features) attributes += ", feature";
+  if (a.json) {
+    nlohmann::json j = {{"file", a.file},
+                        {"format", info.format},
+                        {"points", count},
+                        {"normals", info.attributes.normals},
+                        {"features", info.attributes.features},
+                        {"bbox_min", {box.min.x(), box.min.y(), box.min.z()}},
+                        {"bbox_max", {box.max.x(), box.max.y(), box.max.z()}},
+                        {"diagonal", box.Diagonal()},
+                        {"comments", info.comments}};
+    std::cout << j.dump(2) << "\n";
+    return 0;
+  }
+  std::cout << fmt::format("{}\n  format      {}\n  points      {}\n  attributes  {}\n", a.file,
+                           info.format, count, attributes)
+            << fmt::format(
+                   "  bbox min    {:.6g} {:.6g} {:.6g}\n  bbox max    {:.6g} {:.6g} {:.6g}\n",
+                   box.min.x(), box.min.y(), box.min.z(), box.max.x(), box.max.y(), box.max.z())
+            << fmt::format("  diagonal    {:.6g}\n", box.Diagonal());
+  for (const std::string& c : info.comments) std::cout << "  comment     " << c << "\n";
+  return 0;
+}
+
+}  // namespace
+
+int Commands::RunSelected() {
+  if (simplify_->parsed()) return RunSimplify(*simplify_args_);
+  if (sample_->parsed()) return RunSample(*sample_args_);
+  if (info_->parsed()) return RunInfo(*info_args_);
+  return 1;
+}
+
+}  // namespace pcm::client

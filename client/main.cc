@@ -1,0 +1,17 @@
+// pcm: simplify dense point clouds, sample meshes, inspect files.
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+#include <CLI/CLI.hpp>
+
+#include "client/commands.h"
+
+int main(int argc, char** argv) {
+  auto logger = spdlog::stderr_color_mt("pcm");
+  logger->set_pattern("pcm: %^%l%$: %v");
+  spdlog::set_default_logger(logger);
+
+  CLI::App app{"pcm: makes huge point clouds small, keeping their edges and corners"};
+  pcm::client::Commands commands(app);
+  CLI11_PARSE(app, argc, argv);
+  return commands.RunSelected();
+}

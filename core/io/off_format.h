@@ -1,0 +1,35 @@
+// Private to core/io: the OFF header and vertex lines, shared by the point reader and ReadMesh.
+#pragma once
+
+#include <cstdint>
+
+#include "core/base/status.h"
+#include "core/geometry/point_batch.h"
+#include "core/io/file_reader.h"
+
+namespace pcm::io_internal {
+
+struct OffHeader {
+  bool normals = false;  // "NOFF": vertex lines are x y z nx ny nz
+  uint64_t vertex_count = 0;
+  uint64_t face_count = 0;
+};
+
+// Reads the "OFF" (or "NOFF") magic and the "nV nF nE" counts line, which may follow the magic
+// on the same line. Blank lines and '#' comments are skipped. Errors: bad magic, malformed counts.
+Result<OffHeader> ReadOffHeader(FileReader& file);
+
+struct OffVertex {
+  Vec3f position;
+  Vec3f normal = Vec3f::Zero();  // zero unless header.normals
+};
+
+// Reads vertex `index` (0-based) from the next content line. Errors name the line: the file ends
+// early (truncated: "after K of N"), non-numeric values, a wrong value count, non-finite
+// coordinates.
+Result<OffVertex> ReadOffVertex(FileReader& file, const OffHeader& header, uint64_t index);
+
+// The next line that is not blank or a comment, with any "# ..." tail removed; nullopt at the end.
+Result<std::optional<std::string_view>> NextOffLine(FileReader& file);
+
+}  // namespace pcm::io_internal

@@ -1,0 +1,40 @@
+// Reaching the requested rate (ALGORITHMS.md §3, "treat it as a budget"): every leaf has a
+// minimum and a weight by feature and flatness, and the target is spread over the leaves so
+// that the total is met exactly.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "core/geometry/point_batch.h"
+
+namespace pcm {
+
+struct LeafBudget {
+  uint32_t minimum = 0;    // kept first, when the target is very low (e.g. a crease's line)
+  uint32_t available = 0;  // points the leaf can give
+  // Density relative to a flat leaf: the leaf keeps weight × (the common fraction) of its points.
+  // ≥ 1. Feature leaves and curved flat leaves (thesis §4.4.3) weigh more.
+  float weight = 1;
+};
+
+// Points to keep per leaf, summing to exactly min(target, Σ available). Monotone: a larger
+// target never keeps fewer points in a leaf. Minimums come first; then every leaf keeps the
+// same fraction of its points times its weight. Fractions are rounded cumulatively (at a
+// quarter point a leaf, every fourth leaf keeps one), in leaf order or `order`.
+// Deterministic, O(leaves · 64).
+// `order`, when given, is the order (a permutation of leaf indices) in which rounding errors are
+// carried from leaf to leaf: a Hilbert order of the leaves spreads them best. `groups`, when
+// given, holds a group key per leaf (leaves of a group must be consecutive in `order`): groups
+// are rounded first, then leaves within them, so that every group whose share reaches one point
+// keeps one — with groups the octree nodes holding about 1 / rate points, thinning is as even
+// as a voxel grid's.
+// `centroids`, when given (one a leaf), spreads each group's points over the group: the group's
+// leftover points go one at a time to the leaf farthest from those already keeping one.
+std::vector<uint32_t> AllocateBudget(std::span<const LeafBudget> leaves, uint64_t target,
+                                     std::span<const uint32_t> order = {},
+                                     std::span<const uint64_t> groups = {},
+                                     std::span<const Vec3f> centroids = {});
+
+}  // namespace pcm
