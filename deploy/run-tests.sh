@@ -1,0 +1,15 @@
+#!/usr/bin/env bash
+# Set-up command 2: installs what is missing, builds everything with warnings as errors, runs the
+# whole test suite, then the core tests once more under AddressSanitizer and UBSan.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+./deploy/install-deps.sh
+cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release -DPCM_WERROR=ON
+cmake --build build
+ctest --test-dir build --output-on-failure
+
+core_tests='^(base|io|octree|sampling|features|simplify|pipeline)_test$'
+cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=Release -DPCM_SANITIZE=ON -DPCM_WERROR=ON
+cmake --build build-asan --target base_test io_test octree_test sampling_test features_test \
+  simplify_test pipeline_test
+ctest --test-dir build-asan -R "$core_tests" --output-on-failure

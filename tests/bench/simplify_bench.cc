@@ -1,0 +1,124 @@
+// Simplify benchmark: samples the bunny at each size, then runs `pcm simplify --rate 0.1` as a
+// user would (binary PLY in, binary PLY out) in a child process, and reports wall time, input
+// points per second, the child's peak resident memory and the achieved rate.
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "core/io/mesh_file.h"
+#include "core/io/point_file.h"
+#include "core/sampling/surface_sampler.h"
+
+namespace {
+
+struct ChildRun {
+  int exit_code = -1;
+  double seconds = 0;
+  long peak_rss_kb = 0;
+};
+
+// Runs argv with stdout redirected to `stdout_path`; waits and collects its resource use.
+ChildRun RunChild(const std::vector<std::string>& args, const std::string& stdout_path) {
+  std::vector<char*> argv;
+  for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  const auto start = std::chrono::steady_clock::now();
+  std::fflush(stdout);
+  const pid_t pid = fork();
+  if (pid == 0) {
+    if (!freopen(stdout_path.c_str(), "w", stdout)) _exit(127);
+    execv(argv[0], argv.data());
+    _exit(127);
+  }
+  int status = 0;
+  rusage usage{};
+  wait4(pid, &status, 0, &usage);
+  ChildRun run;
+  run.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  run.peak_rss_kb = usage.ru_maxrss;
+  return run;
+}
+
+bool SampleTo(const pcm::TriangleMesh& mesh, uint64_t points, const std::string& path) {
+  auto source = pcm::OpenSurfaceSampler(mesh, points, 7);
+  auto sink = pcm::OpenPlyWriter(path, pcm::PlyWriteOptions{{.normals = false}, {}});
+  if (!source.ok() || !sink.ok()) return false;
+  while (true) {
+    auto chunk = (*source)->Next();
+    if (!chunk.ok()) return false;
+    if (chunk->empty()) break;
+    pcm::PointBatch positions;
+    positions.AppendAll(*chunk);
+    if (!(*sink)->Write(positions).ok()) return false;
+  }
+  return (*sink)->Commit().ok();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::vector<uint64_t> sizes = {1'000'000, 10'000'000};
+  if (argc > 1) {
+    sizes.clear();
+    for (int i = 1; i < argc; ++i) sizes.push_back(std::strtoull(argv[i], nullptr, 10));
+  }
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("pcm-bench-" + std::to_string(getpid()));
+  std::filesystem::create_directories(dir);
+  auto mesh = pcm::ReadMesh(std::string(PCM_TEST_DATA_DIR) + "/bunny.off");
+  if (!mesh.ok()) {
+    std::fprintf(stderr, "%s\n", mesh.status().ToString().c_str());
+    return 1;
+  }
+  std::printf(
+      "pcm simplify --rate 0.1 on the bunny sampled uniformly (binary PLY x y z in, "
+      "binary PLY out), %ld cores\n",
+      sysconf(_SC_NPROCESSORS_ONLN));
+  std::printf("%12s %9s %14s %11s %12s %9s  %s\n", "points", "wall s", "input pts/s", "peak MB",
+              "bytes/point", "rate", "targets (>= 2M pts/s, < 3 x 12 B/point)");
+  int failures = 0;
+  for (uint64_t n : sizes) {
+    const std::string input = (dir / ("bunny-" + std::to_string(n) + ".ply")).string();
+    const std::string output = (dir / "compact.ply").string();
+    const std::string json = (dir / "summary.json").string();
+    if (!SampleTo(*mesh, n, input)) {
+      std::fprintf(stderr, "could not sample %lu points to %s\n", n, input.c_str());
+      return 1;
+    }
+    const ChildRun run =
+        RunChild({PCM_BINARY, "simplify", input, output, "--rate", "0.1", "--json"}, json);
+    std::ifstream in(json);
+    std::stringstream text;
+    text << in.rdbuf();
+    if (run.exit_code != 0) {
+      std::fprintf(stderr, "pcm simplify failed (%d): %s\n", run.exit_code, text.str().c_str());
+      return 1;
+    }
+    const auto summary = nlohmann::json::parse(text.str());
+    const double per_second = n / run.seconds;
+    const double peak_mb = run.peak_rss_kb / 1024.0;
+    const double bytes_per_point = run.peak_rss_kb * 1024.0 / n;
+    const bool fast = per_second >= 2e6, small = bytes_per_point < 36;
+    failures += !fast + !small;
+    std::printf("%12lu %9.2f %14.0f %11.1f %12.1f %8.2f%%  %s %s\n", n, run.seconds, per_second,
+                peak_mb, bytes_per_point, 100 * summary["achieved_rate"].get<double>(),
+                fast ? "speed ok" : "SPEED BELOW TARGET",
+                small ? "memory ok" : "MEMORY ABOVE TARGET");
+    std::filesystem::remove(input);
+    std::filesystem::remove(output);
+  }
+  std::filesystem::remove_all(dir);
+  return failures == 0 ? 0 : 2;
+}
