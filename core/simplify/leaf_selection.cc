@@ -113,9 +113,8 @@ void SpreadPoints(std::span<const Vec3f> points, std::span<const Vec3d> seeds, c
       }
     }
     emit(best);
-    distance[best] = -1;  // taken
     absorb(points[best].cast<double>());
-    distance[best] = -1;
+    distance[best] = -1;  // taken: never chosen again
   }
 }
 
@@ -132,7 +131,8 @@ int NearestPlaneOf(const LeafGeometry& g, const Vec3d& p) {
 // Crease line points: `m` points evenly over the leaf's extent along the crease.
 bool CreaseLinePoints(std::span<const Vec3f> points, const LeafGeometry& g, uint32_t m,
                       std::vector<Vec3d>& line) {
-  double t_min = std::numeric_limits<double>::infinity(), t_max = -t_min, nearest = t_max * -1;
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  double t_min = kInf, t_max = -kInf, nearest = kInf;
   for (const Vec3f& p : points) {
     const Vec3d d = p.cast<double>() - g.anchor;
     const double t = d.dot(g.direction);
