@@ -14,7 +14,7 @@ namespace pcm::io_internal {
 
 namespace {
 
-class PlyPointSource final : public PointSource {
+class PlyPointSource final : public ChunkedSource {
  public:
   PlyPointSource(std::unique_ptr<FileReader> file, PlyHeader header, size_t vertex_index,
                  PlyVertexReader vertices, size_t chunk_points)
@@ -29,26 +29,16 @@ class PlyPointSource final : public PointSource {
     info_.comments = header_.comments;
   }
 
-  const CloudInfo& info() const override { return info_; }
-
-  Result<PointBatch> Next() override {
-    if (error_.has_value()) return *error_;
-    Result<PointBatch> chunk = NextChunk();
-    if (!chunk.ok()) error_ = chunk.status();
-    return chunk;
-  }
+ protected:
+  Result<PointBatch> NextChunk() override;
 
  private:
-  Result<PointBatch> NextChunk();
-
   std::unique_ptr<FileReader> file_;
   PlyHeader header_;
   size_t vertex_index_;
   PlyVertexReader vertices_;
   size_t chunk_points_;
-  CloudInfo info_;
   bool started_ = false;
-  std::optional<Status> error_;
 };
 
 Result<PointBatch> PlyPointSource::NextChunk() {

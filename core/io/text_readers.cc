@@ -15,26 +15,9 @@ namespace pcm::io_internal {
 
 namespace {
 
-// Shared by both sources: remembers the first error, so a failed source stays failed.
-class TextSource : public PointSource {
- public:
-  const CloudInfo& info() const override { return info_; }
-  Result<PointBatch> Next() override {
-    if (error_.has_value()) return *error_;
-    Result<PointBatch> chunk = NextChunk();
-    if (!chunk.ok()) error_ = chunk.status();
-    return chunk;
-  }
-
- protected:
-  virtual Result<PointBatch> NextChunk() = 0;
-  CloudInfo info_;
-  std::optional<Status> error_;
-};
-
 // XYZ: "x y z" or "x y z nx ny nz" per line, whitespace or comma separated; blank lines and
 // '#' lines skipped. The column count is fixed by the first data line.
-class XyzSource final : public TextSource {
+class XyzSource final : public ChunkedSource {
  public:
   XyzSource(std::unique_ptr<FileReader> file, size_t chunk_points)
       : file_(std::move(file)), chunk_points_(chunk_points) {}
@@ -127,7 +110,7 @@ Result<PointBatch> XyzSource::NextChunk() {
 }
 
 // OFF: the vertices are the points; faces are not read.
-class OffSource final : public TextSource {
+class OffSource final : public ChunkedSource {
  public:
   OffSource(std::unique_ptr<FileReader> file, OffHeader header, bool read_normals,
             size_t chunk_points)
