@@ -1,8 +1,8 @@
 #include "core/pipeline/simplify_job.h"
 
 #include <algorithm>
+#include <charconv>
 #include <chrono>
-#include <cstdio>
 
 #include <tbb/task_arena.h>
 
@@ -45,10 +45,11 @@ Status WriteAll(const PointBatch& points, PointSink& sink, const JobContext& con
   return sink.Commit();
 }
 
+// The shortest text that reads back as exactly `v` (0.1, not 0.10000000000000001).
 std::string FormatDouble(double v) {
   char text[64];
-  std::snprintf(text, sizeof text, "%.17g", v);
-  return text;
+  const auto result = std::to_chars(text, text + sizeof text, v);
+  return std::string(text, result.ptr);
 }
 
 }  // namespace

@@ -45,8 +45,10 @@ TEST_F(SimplifyJobTest, FileToFileWritesTheCompactCloudWithItsHeader) {
   EXPECT_TRUE(info.attributes.normals);
   EXPECT_TRUE(info.attributes.features);
   EXPECT_EQ(info.point_count, 10'000u);
-  EXPECT_NE(std::find(info.comments.begin(), info.comments.end(), "pcm original_points 200000"),
-            info.comments.end());
+  for (const char* comment : {"pcm original_points 200000", "pcm rate 0.05"}) {
+    EXPECT_NE(std::find(info.comments.begin(), info.comments.end(), comment), info.comments.end())
+        << comment;
+  }
   auto compact = ReadPointFile(output);
   ASSERT_TRUE(compact.ok());
   size_t tagged[3] = {0, 0, 0};
