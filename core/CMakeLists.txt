@@ -16,11 +16,11 @@ pcm_library(pcm_io SOURCES io/file_reader.cc io/format_detect.cc io/io_errors.cc
             io/text_readers.cc
             DEPS pcm_geometry FastFloat::fast_float)
 pcm_library(pcm_octree SOURCES octree/node_key.cc octree/octree.cc octree/octree_build.cc
-            octree/adjacency.cc DEPS pcm_geometry TBB::tbb)
+            DEPS pcm_geometry TBB::tbb)
 pcm_library(pcm_sampling SOURCES sampling/surface_sampler.cc DEPS pcm_io)
 pcm_library(pcm_features SOURCES features/pca.cc features/classify.cc features/plane_fit.cc
             DEPS pcm_octree)
-pcm_library(pcm_simplify SOURCES simplify/budget.cc simplify/leaf_selection.cc
+pcm_library(pcm_simplify SOURCES simplify/budget.cc simplify/flat_grid.cc simplify/leaf_selection.cc
             simplify/orientation.cc simplify/simplify.cc
             DEPS pcm_features TBB::tbb)
 pcm_library(pcm_pipeline SOURCES pipeline/simplify_job.cc DEPS pcm_simplify pcm_io)

@@ -170,4 +170,67 @@ void Octree::Neighbours(uint32_t leaf, std::vector<uint32_t>& out) const {
   out.assign(found.begin(), found.begin() + found_count);
 }
 
+namespace {
+
+// Whether finer leaf `b` has coarser leaf `a` among its Neighbours: some face or edge direction
+// d (one or two nonzero components) takes b's cell into a's cell.
+bool NeighbourOfFiner(NodeKey b, int a_level, const Cell& ac) {
+  const int shift = b.level() - a_level;
+  const Cell bc = b.cell();
+  const std::array<int64_t, 3> bv = {bc.x, bc.y, bc.z}, av = {ac.x, ac.y, ac.z};
+  std::array<std::array<bool, 3>, 3> allowed;  // [axis][d + 1]
+  for (int k = 0; k < 3; ++k) {
+    const int64_t lo = av[k] << shift, hi = (av[k] + 1) << shift;
+    for (int d = -1; d <= 1; ++d) allowed[k][d + 1] = bv[k] + d >= lo && bv[k] + d < hi;
+  }
+  for (int dx = 0; dx < 3; ++dx) {
+    for (int dy = 0; dy < 3; ++dy) {
+      for (int dz = 0; dz < 3; ++dz) {
+        const int nonzero = (dx != 1) + (dy != 1) + (dz != 1);
+        if (nonzero == 0 || nonzero == 3) continue;
+        if (allowed[0][dx] && allowed[1][dy] && allowed[2][dz]) return true;
+      }
+    }
+  }
+  return false;
+}
+
+}  // namespace
+
+void Octree::Adjacent(uint32_t leaf, std::vector<uint32_t>& out) const {
+  out.clear();
+  const int level = leaf_levels_[leaf];
+  const NodeKey key = leaves_[leaf].key;
+  std::array<uint64_t, 18> codes;
+  const int code_count = AdjacentCellCodes(key, codes);
+  // In ascending order each search starts from the previous answer, a short gallop away.
+  std::sort(codes.begin(), codes.begin() + code_count);
+  const Cell cell = key.cell();
+  const uint64_t cell_codes = uint64_t{1} << (3 * (kMaxOctreeDepth - level));
+  uint32_t hint = leaf;
+  for (int c = 0; c < code_count; ++c) {
+    const uint64_t code = codes[c];
+    const int64_t i = LastLeafAtOrBefore(code, hint);
+    hint = static_cast<uint32_t>(std::max<int64_t>(i, 0));
+    if (i >= 0 && leaf_levels_[i] <= level) {
+      const uint64_t end =
+          leaf_first_codes_[i] + (uint64_t{1} << (3 * (kMaxOctreeDepth - leaf_levels_[i])));
+      if (code < end) {  // a leaf at this level or coarser covers the adjacent cell
+        out.push_back(static_cast<uint32_t>(i));
+        continue;
+      }
+    }
+    // The leaves inside the adjacent cell, when it is subdivided: finer ones starting in
+    // [code, code + cell_codes). A finer leaf holding `code` starts at it.
+    size_t j = i >= 0 && leaf_first_codes_[i] >= code ? static_cast<size_t>(i)
+                                                      : static_cast<size_t>(i + 1);
+    for (; j < leaves_.size() && leaf_first_codes_[j] < code + cell_codes; ++j) {
+      if (NeighbourOfFiner(leaves_[j].key, level, cell)) out.push_back(static_cast<uint32_t>(j));
+    }
+  }
+  // A coarser leaf can cover several adjacent cells.
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+}
+
 }  // namespace pcm

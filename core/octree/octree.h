@@ -80,6 +80,12 @@ class Octree {
   // logarithmic in the Morton distance to each neighbour, not in the number of leaves.
   void Neighbours(uint32_t leaf, std::vector<uint32_t>& out) const;
 
+  // The symmetric adjacency: Neighbours(leaf) and the finer leaves b with leaf in Neighbours(b)
+  // (a and b are adjacent when either is the other's neighbour). Ascending, without duplicates;
+  // replaces the contents of `out`. Computed on demand, so a job holds no adjacency lists:
+  // they would outweigh the tree (about 60 bytes a leaf).
+  void Adjacent(uint32_t leaf, std::vector<uint32_t>& out) const;
+
  private:
   // The last leaf whose first max-depth code is <= code, or -1, by galloping search outward from
   // leaf `hint`: the cost is logarithmic in the distance from the hint.
@@ -90,20 +96,5 @@ class Octree {
   std::vector<uint64_t> leaf_first_codes_;  // leaves' first max-depth codes, for binary search
   std::vector<uint8_t> leaf_levels_;        // leaves' levels, to spare decoding keys in searches
 };
-
-// The symmetric leaf adjacency: a and b are adjacent when either is the other's neighbour.
-// Compressed rows: neighbours of leaf i are targets[offsets[i] .. offsets[i+1]), ascending.
-struct LeafAdjacency {
-  std::vector<uint64_t> offsets;
-  std::vector<uint32_t> targets;
-  std::span<const uint32_t> Of(uint32_t leaf) const {
-    return {targets.data() + offsets[leaf], targets.data() + offsets[leaf + 1]};
-  }
-};
-
-// Builds the adjacency in parallel with TBB; deterministic (rows do not depend on the number of
-// threads). Transient memory besides the result: 5 bytes a leaf plus 4 bytes a directed
-// Neighbours entry.
-LeafAdjacency BuildLeafAdjacency(const Octree& octree);
 
 }  // namespace pcm

@@ -21,20 +21,8 @@ struct LeafBudget {
 
 // Points to keep per leaf, summing to exactly min(target, Σ available). Monotone: a larger
 // target never keeps fewer points in a leaf. Minimums come first; then every leaf keeps the
-// same fraction of its points times its weight. Fractions are rounded cumulatively (at a
-// quarter point a leaf, every fourth leaf keeps one), in leaf order or `order`.
-// Deterministic, O(leaves · 64).
-// `order`, when given, is the order (a permutation of leaf indices) in which rounding errors are
-// carried from leaf to leaf: a Hilbert order of the leaves spreads them best. `groups`, when
-// given, holds a group key per leaf (leaves of a group must be consecutive in `order`): groups
-// are rounded first, then leaves within them, so that every group whose share reaches one point
-// keeps one — with groups the octree nodes holding about 1 / rate points, thinning is as even
-// as a voxel grid's.
-// `centroids`, when given (one a leaf), spreads each group's points over the group: the group's
-// leftover points go one at a time to the leaf farthest from those already keeping one.
-std::vector<uint32_t> AllocateBudget(std::span<const LeafBudget> leaves, uint64_t target,
-                                     std::span<const uint32_t> order = {},
-                                     std::span<const uint64_t> groups = {},
-                                     std::span<const Vec3f> centroids = {});
+// same fraction of its points times its weight. Fractions are rounded cumulatively in leaf order
+// (at a quarter point a leaf, every fourth leaf keeps one). Deterministic, O(leaves · 64).
+std::vector<uint32_t> AllocateBudget(std::span<const LeafBudget> leaves, uint64_t target);
 
 }  // namespace pcm

@@ -12,16 +12,17 @@
 
 namespace pcm {
 
-struct LeafFrame {
-  Vec3f normal = Vec3f::UnitZ();  // unit, either sign
-  Vec3f centroid = Vec3f::Zero();
-  float top_z = 0;  // the largest z of the leaf's points
+// What orientation reads of each leaf, one entry a leaf.
+struct LeafFrames {
+  std::span<const Vec3f> normals;  // unit, either sign
+  std::span<const Vec3f> centroids;
+  std::span<const float> top_z;  // the largest z of the leaf's points
 };
 
 // +1 or -1 per leaf: multiply a leaf's normal by it to orient it. The link between two adjacent
-// leaves is trusted by how parallel their normals are and how tangent the step between their
-// centroids is, so orientation does not jump across a thin sheet to its other side.
+// leaves (Octree::Adjacent) is trusted by how parallel their normals are and how tangent the step
+// between their centroids is, so orientation does not jump across a thin sheet to its other side.
 // Deterministic; O(leaves + links).
-std::vector<int8_t> OrientLeaves(std::span<const LeafFrame> frames, const LeafAdjacency& adjacency);
+std::vector<int8_t> OrientLeaves(const LeafFrames& frames, const Octree& octree);
 
 }  // namespace pcm

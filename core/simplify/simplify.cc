@@ -1,7 +1,7 @@
 #include "core/simplify/simplify.h"
 
 #include <algorithm>
-#include <atomic>
+#include <cassert>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -12,14 +12,14 @@
 
 #include "core/base/random.h"
 #include "core/features/pca.h"
-#include "core/geometry/hilbert.h"
 #include "core/simplify/budget.h"
+#include "core/simplify/flat_grid.h"
 #include "core/simplify/orientation.h"
 
 namespace pcm {
 namespace {
 
-constexpr uint32_t kNotMerged = std::numeric_limits<uint32_t>::max();
+constexpr uint32_t kNone = std::numeric_limits<uint32_t>::max();
 
 using Clock = std::chrono::steady_clock;
 double SecondsSince(Clock::time_point start) {
@@ -34,12 +34,43 @@ struct LeafSummary {
   // neighbourhood (its points and its neighbours').
   LeafClass acts_as = LeafClass::kFlat;
   float l0 = 0;
-  uint32_t merged_into = kNotMerged;  // special leaves: the crease or corner leaf taking them
+  uint32_t merged_into = kNone;  // special leaves: the crease or corner leaf taking them
+  uint32_t geometry = kNone;     // leaves simplified as crease or corner: their frame's index
 };
 
+// Per-leaf state as parallel arrays, so that what orientation alone needs can be freed early.
 struct LeafTable {
   std::vector<LeafSummary> summaries;
-  std::vector<LeafFrame> frames;
+  std::vector<Vec3f> normals;  // unit, not yet oriented
+  std::vector<Vec3f> centroids;
+  std::vector<float> top_z;  // the largest z of each leaf's points
+  // Frames of the leaves simplified as crease or corner (few), computed once in analysis.
+  std::vector<LeafGeometry> geometries;
+};
+
+// Collects the frames of crease and corner leaves from parallel loops.
+class GeometryCollector {
+ public:
+  void Add(uint32_t leaf, const LeafGeometry& geometry) {
+    local_.local().emplace_back(leaf, geometry);
+  }
+  // Appends the frames to `table` in leaf order and points each leaf's summary at its frame.
+  void MoveInto(LeafTable& table) {
+    std::vector<std::pair<uint32_t, LeafGeometry>> all;
+    for (auto& part : local_) {
+      all.insert(all.end(), part.begin(), part.end());
+      part.clear();
+    }
+    std::sort(all.begin(), all.end(),
+              [](const auto& a, const auto& b) { return a.first < b.first; });
+    for (const auto& [leaf, geometry] : all) {
+      table.summaries[leaf].geometry = static_cast<uint32_t>(table.geometries.size());
+      table.geometries.push_back(geometry);
+    }
+  }
+
+ private:
+  tbb::enumerable_thread_specific<std::vector<std::pair<uint32_t, LeafGeometry>>> local_;
 };
 
 std::span<const Vec3f> LeafPoints(const PointBatch& cloud, const Leaf& leaf) {
@@ -59,26 +90,28 @@ struct AnalysisInputs {
   const SimplifyOptions& options;
 };
 
-LeafFeatures AnalyzeOwnPoints(const AnalysisInputs& in, size_t leaf) {
-  const Leaf& l = in.octree.leaves()[leaf];
-  return AnalyzeLeaf(LeafPoints(in.cloud, l), in.options.classify, LeafSeed(in.options, l));
-}
+// Per-thread buffers for analysing a leaf's neighbourhood.
+struct NeighbourhoodScratch {
+  std::vector<uint32_t> adjacent;
+  std::vector<Vec3f> points;
+};
 
 // A special leaf is analysed over its neighbourhood: its points and its neighbours' (§4.4.6,
-// "handled by their neighbours"). `scratch` is reused between calls.
-LeafFeatures AnalyzeNeighbourhood(const AnalysisInputs& in, const LeafAdjacency& adjacency,
-                                  size_t leaf, std::vector<Vec3f>& scratch) {
+// "handled by their neighbours"). Leaves `scratch.adjacent` holding the leaf's adjacent leaves.
+LeafFeatures AnalyzeNeighbourhood(const AnalysisInputs& in, size_t leaf,
+                                  NeighbourhoodScratch& scratch) {
   const auto leaves = in.octree.leaves();
   const auto own = LeafPoints(in.cloud, leaves[leaf]);
-  scratch.assign(own.begin(), own.end());
-  for (uint32_t j : adjacency.Of(static_cast<uint32_t>(leaf))) {
+  scratch.points.assign(own.begin(), own.end());
+  in.octree.Adjacent(static_cast<uint32_t>(leaf), scratch.adjacent);
+  for (uint32_t j : scratch.adjacent) {
     const auto theirs = LeafPoints(in.cloud, leaves[j]);
-    scratch.insert(scratch.end(), theirs.begin(), theirs.end());
+    scratch.points.insert(scratch.points.end(), theirs.begin(), theirs.end());
   }
   ClassifyOptions classify = in.options.classify;
   classify.special_below = 0;
-  LeafFeatures features = AnalyzeLeaf(scratch, classify, LeafSeed(in.options, leaves[leaf]));
-  if (scratch.size() < in.options.classify.special_below) {
+  LeafFeatures features = AnalyzeLeaf(scratch.points, classify, LeafSeed(in.options, leaves[leaf]));
+  if (scratch.points.size() < in.options.classify.special_below) {
     features.leaf_class = LeafClass::kFlat;  // isolated: too few points around to say more
     features.fit.plane_count = 0;
   }
@@ -112,24 +145,30 @@ void ForEachLeaf(size_t leaves, Body body) {
   });
 }
 
-LeafTable AnalyzeLeaves(const AnalysisInputs& in) {
+LeafTable AnalyzeLeaves(const AnalysisInputs& in, GeometryCollector& frames) {
   const auto leaves = in.octree.leaves();
   LeafTable table;
   table.summaries.resize(leaves.size());
-  table.frames.resize(leaves.size());
+  table.normals.assign(leaves.size(), Vec3f::UnitZ());
+  table.centroids.resize(leaves.size());
+  table.top_z.resize(leaves.size());
   ForEachLeaf(leaves.size(), [&](size_t i) {
     const auto points = LeafPoints(in.cloud, leaves[i]);
-    LeafFrame& frame = table.frames[i];
-    frame.top_z = TopZ(points);
+    table.top_z[i] = TopZ(points);
     if (points.size() < in.options.classify.special_below) {
-      frame.centroid = AnalyzePoints(points).mean.cast<float>();
+      table.centroids[i] = AnalyzePoints(points).mean.cast<float>();
       return;  // resolved with its neighbours, once all leaves are known
     }
-    const LeafFeatures features = AnalyzeOwnPoints(in, i);
-    table.summaries[i] = {features.leaf_class, features.rule, features.leaf_class,
-                          static_cast<float>(features.eigen.l0()), kNotMerged};
-    frame.normal = MakeLeafGeometry(features).normal.cast<float>();
-    frame.centroid = features.eigen.mean.cast<float>();
+    const LeafFeatures features =
+        AnalyzeLeaf(points, in.options.classify, LeafSeed(in.options, leaves[i]));
+    LeafSummary& summary = table.summaries[i];
+    summary.leaf_class = summary.acts_as = features.leaf_class;
+    summary.rule = features.rule;
+    summary.l0 = static_cast<float>(features.eigen.l0());
+    const LeafGeometry geometry = MakeLeafGeometry(features);
+    table.normals[i] = geometry.normal.cast<float>();
+    table.centroids[i] = features.eigen.mean.cast<float>();
+    if (IsFeature(features.leaf_class)) frames.Add(static_cast<uint32_t>(i), geometry);
   });
   return table;
 }
@@ -137,29 +176,42 @@ LeafTable AnalyzeLeaves(const AnalysisInputs& in) {
 // Special leaves (thesis §4.4.6): classified by their neighbourhood; a crease or corner one
 // merges into the nearest crease or corner leaf next to it, if any; the others are simplified
 // by their neighbourhood's class from their own points.
-void ResolveSpecialLeaves(const AnalysisInputs& in, const LeafAdjacency& adjacency,
-                          LeafTable& table) {
-  tbb::enumerable_thread_specific<std::vector<Vec3f>> scratch;
+void ResolveSpecialLeaves(const AnalysisInputs& in, LeafTable& table, GeometryCollector& frames) {
+  tbb::enumerable_thread_specific<NeighbourhoodScratch> scratches;
   ForEachLeaf(in.octree.leaves().size(), [&](size_t i) {
     LeafSummary& summary = table.summaries[i];
     if (summary.leaf_class != LeafClass::kSpecial) return;
-    const LeafFeatures around = AnalyzeNeighbourhood(in, adjacency, i, scratch.local());
-    const LeafGeometry geometry = MakeLeafGeometry(around);
+    NeighbourhoodScratch& scratch = scratches.local();
+    const LeafFeatures around = AnalyzeNeighbourhood(in, i, scratch);
+    LeafGeometry geometry = MakeLeafGeometry(around);
     summary.l0 = static_cast<float>(around.eigen.l0());
-    table.frames[i].normal = geometry.normal.cast<float>();
+    table.normals[i] = geometry.normal.cast<float>();
     const Leaf& leaf = in.octree.leaves()[i];
-    const bool feature_inside = FeatureCrossesLeaf(geometry, LeafPoints(in.cloud, leaf),
-                                                   in.octree.root().CellSide(leaf.key.level()));
+    const auto points = LeafPoints(in.cloud, leaf);
+    const bool feature_inside =
+        FeatureCrossesLeaf(geometry, points, in.octree.root().CellSide(leaf.key.level()));
     summary.acts_as = feature_inside ? around.leaf_class : LeafClass::kFlat;
     if (!IsFeature(summary.acts_as)) return;
-    const Vec3f& centroid = table.frames[i].centroid;
+    const Vec3f& centroid = table.centroids[i];
     float nearest = std::numeric_limits<float>::infinity();
-    for (uint32_t j : adjacency.Of(static_cast<uint32_t>(i))) {
+    for (uint32_t j : scratch.adjacent) {
       if (!IsFeature(table.summaries[j].leaf_class)) continue;  // own class: never special
-      const float d = (table.frames[j].centroid - centroid).squaredNorm();
+      const float d = (table.centroids[j] - centroid).squaredNorm();
       if (d < nearest) nearest = d, summary.merged_into = j;
     }
+    if (summary.merged_into == kNone) {
+      geometry.mean = AnalyzePoints(points).mean;  // simplified from its own points
+      frames.Add(static_cast<uint32_t>(i), geometry);
+    }
   });
+}
+
+LeafTable ClassifyAllLeaves(const AnalysisInputs& in) {
+  GeometryCollector frames;
+  LeafTable table = AnalyzeLeaves(in, frames);
+  ResolveSpecialLeaves(in, table, frames);
+  frames.MoveInto(table);
+  return table;
 }
 
 // The special leaves merged into each leaf, as compressed rows in leaf order.
@@ -176,17 +228,21 @@ MergeLists BuildMergeLists(const LeafTable& table) {
   MergeLists lists;
   lists.offsets.assign(n + 1, 0);
   for (const LeafSummary& s : table.summaries) {
-    if (s.merged_into != kNotMerged) ++lists.offsets[s.merged_into + 1];
+    if (s.merged_into != kNone) ++lists.offsets[s.merged_into + 1];
   }
   for (size_t i = 0; i < n; ++i) lists.offsets[i + 1] += lists.offsets[i];
   lists.members.resize(lists.offsets[n]);
   std::vector<uint32_t> fill(lists.offsets.begin(), lists.offsets.end() - 1);
   for (size_t i = 0; i < n; ++i) {
     const uint32_t target = table.summaries[i].merged_into;
-    if (target != kNotMerged) lists.members[fill[target]++] = static_cast<uint32_t>(i);
+    if (target != kNone) lists.members[fill[target]++] = static_cast<uint32_t>(i);
   }
   return lists;
 }
+
+// Whether a leaf's points are sampled by the flat grid (FlatGridDensity) rather than by its own
+// selection: leaves simplified as flat. Only crease and corner leaves take merged leaves.
+bool OnFlatGrid(const LeafSummary& s) { return s.merged_into == kNone && !IsFeature(s.acts_as); }
 
 std::vector<LeafBudget> MakeBudgets(const Octree& octree, const LeafTable& table,
                                     const MergeLists& merges, const KeepCounts& keep) {
@@ -195,7 +251,7 @@ std::vector<LeafBudget> MakeBudgets(const Octree& octree, const LeafTable& table
   for (size_t i = 0; i < leaves.size(); ++i) {
     const LeafSummary& s = table.summaries[i];
     LeafBudget& b = budgets[i];
-    if (s.merged_into != kNotMerged) {
+    if (s.merged_into != kNone) {
       b = LeafBudget{0, 0, 1};
       continue;
     }
@@ -219,9 +275,40 @@ std::vector<LeafBudget> MakeBudgets(const Octree& octree, const LeafTable& table
   return budgets;
 }
 
-PointBatch SelectPoints(const AnalysisInputs& in, const LeafAdjacency& adjacency,
-                        const LeafTable& table, const MergeLists& merges,
-                        std::span<const uint32_t> keep, std::span<const int8_t> signs) {
+// The flat grid's density for each leaf: its budget weight when on the grid, else 0.
+std::vector<uint8_t> FlatGridDensity(const LeafTable& table, const KeepCounts& keep) {
+  std::vector<uint8_t> density(table.summaries.size(), 0);
+  for (size_t i = 0; i < density.size(); ++i) {
+    const LeafSummary& s = table.summaries[i];
+    if (!OnFlatGrid(s)) continue;
+    density[i] =
+        static_cast<uint8_t>(s.leaf_class == LeafClass::kSpecial ? 1 : FlatLeafWeight(s.l0, keep));
+  }
+  return density;
+}
+
+// Where each leaf's points start in the sorted grid selection; entry n is its size.
+std::vector<uint32_t> GridRanges(std::span<const Leaf> leaves, std::span<const uint32_t> chosen) {
+  std::vector<uint32_t> begin(leaves.size() + 1);
+  size_t at = 0;
+  for (size_t i = 0; i < leaves.size(); ++i) {
+    begin[i] = static_cast<uint32_t>(at);
+    while (at < chosen.size() && chosen[at] < leaves[i].begin + leaves[i].count) ++at;
+  }
+  begin[leaves.size()] = static_cast<uint32_t>(at);
+  return begin;
+}
+
+// Points kept by the flat grid, in leaf order, with their leaves' ranges.
+struct GridSelection {
+  std::vector<uint32_t> points;
+  std::vector<uint32_t> leaf_begin;
+  uint32_t CountIn(size_t leaf) const { return leaf_begin[leaf + 1] - leaf_begin[leaf]; }
+};
+
+PointBatch SelectPoints(const AnalysisInputs& in, const LeafTable& table, const MergeLists& merges,
+                        std::span<const uint32_t> keep, std::span<const int8_t> signs,
+                        const GridSelection& grid) {
   const auto leaves = in.octree.leaves();
   const PointBatch& cloud = in.cloud;
   std::vector<uint64_t> offsets(leaves.size() + 1, 0);
@@ -234,11 +321,18 @@ PointBatch SelectPoints(const AnalysisInputs& in, const LeafAdjacency& adjacency
     for (size_t i = range.begin(); i != range.end(); ++i) {
       if (keep[i] == 0) continue;
       const LeafSummary& s = table.summaries[i];
+      if (OnFlatGrid(s)) {
+        const Vec3f normal = table.normals[i] * signs[i];
+        for (uint32_t k = 0; k < keep[i]; ++k) {
+          const size_t at = offsets[i] + k;
+          out.positions()[at] = cloud.positions()[grid.points[grid.leaf_begin[i] + k]];
+          out.normals()[at] = normal;
+          out.features()[at] = Feature::kFlat;
+        }
+        continue;
+      }
+      assert(s.geometry != kNone);
       std::span<const Vec3f> points = LeafPoints(cloud, leaves[i]);
-      LeafGeometry geometry = MakeLeafGeometry(
-          s.leaf_class == LeafClass::kSpecial ? AnalyzeNeighbourhood(in, adjacency, i, gathered)
-                                              : AnalyzeOwnPoints(in, i));
-      if (s.leaf_class == LeafClass::kSpecial) geometry.mean = AnalyzePoints(points).mean;
       if (!merges.Of(i).empty()) {
         gathered.assign(points.begin(), points.end());
         for (uint32_t m : merges.Of(i)) {
@@ -248,7 +342,7 @@ PointBatch SelectPoints(const AnalysisInputs& in, const LeafAdjacency& adjacency
         points = gathered;
       }
       chosen.Clear();
-      SelectLeafPoints(points, geometry, keep[i], signs[i], chosen);
+      SelectLeafPoints(points, table.geometries[s.geometry], keep[i], signs[i], chosen);
       for (size_t k = 0; k < chosen.size(); ++k) {
         const size_t at = offsets[i] + k;
         out.positions()[at] = chosen.positions()[k];
@@ -258,45 +352,6 @@ PointBatch SelectPoints(const AnalysisInputs& in, const LeafAdjacency& adjacency
     }
   });
   return out;
-}
-
-// Leaves in Hilbert order of their cells: the order in which the budget's rounding is carried.
-std::vector<uint32_t> HilbertOrder(const Octree& octree) {
-  const auto leaves = octree.leaves();
-  std::vector<std::pair<uint64_t, uint32_t>> keyed(leaves.size());
-  ForEachLeaf(leaves.size(), [&](size_t i) {
-    const Cell c = leaves[i].key.cell();
-    const int shift = kMaxOctreeDepth - leaves[i].key.level();
-    keyed[i] = {HilbertIndex(c.x << shift, c.y << shift, c.z << shift, kMaxOctreeDepth),
-                static_cast<uint32_t>(i)};
-  });
-  std::sort(keyed.begin(), keyed.end());
-  std::vector<uint32_t> order(leaves.size());
-  for (size_t i = 0; i < order.size(); ++i) order[i] = keyed[i].second;
-  return order;
-}
-
-// Budget groups: each leaf's ancestor at the deepest level with at most target / 2 occupied
-// nodes, so that a group keeps about two or more points, spread over it (AllocateBudget). The
-// Hilbert curve visits every octree node's leaves consecutively, as groups must be.
-std::vector<uint64_t> BudgetGroups(const Octree& octree, uint64_t target) {
-  const auto leaves = octree.leaves();
-  int level = 0;
-  for (int l = 1; l <= kMaxOctreeDepth; ++l) {
-    uint64_t nodes = 0, last = 0;
-    for (const Leaf& leaf : leaves) {
-      const uint64_t key = leaf.key.AncestorAt(std::min(l, leaf.key.level())).value();
-      nodes += key != last;
-      last = key;
-    }
-    if (2 * nodes > target) break;
-    level = l;
-  }
-  std::vector<uint64_t> groups(leaves.size());
-  for (size_t i = 0; i < leaves.size(); ++i) {
-    groups[i] = leaves[i].key.AncestorAt(std::min(level, leaves[i].key.level())).value();
-  }
-  return groups;
 }
 
 uint64_t RequestedPoints(const SimplifyOptions& options, uint64_t input, SimplifyStats& stats) {
@@ -324,7 +379,7 @@ void CountStats(const Octree& octree, const LeafTable& table, const PointBatch& 
     ++stats.leaves_by_class[static_cast<int>(s.leaf_class)];
     ++stats.leaves_by_rule[static_cast<int>(s.rule)];
     if (s.leaf_class == LeafClass::kSpecial) ++stats.special_acting_as[static_cast<int>(s.acts_as)];
-    if (s.merged_into != kNotMerged) ++stats.special_merged;
+    if (s.merged_into != kNone) ++stats.special_merged;
   }
   for (Feature f : out.features()) ++stats.points_by_feature[static_cast<int>(f)];
 }
@@ -363,9 +418,7 @@ Status ValidateSimplifyOptions(const SimplifyOptions& options) {
 
 LeafClasses ClassifyLeaves(const PointBatch& cloud, const Octree& octree,
                            const SimplifyOptions& options) {
-  const AnalysisInputs inputs{cloud, octree, options};
-  LeafTable table = AnalyzeLeaves(inputs);
-  ResolveSpecialLeaves(inputs, BuildLeafAdjacency(octree), table);
+  const LeafTable table = ClassifyAllLeaves(AnalysisInputs{cloud, octree, options});
   LeafClasses classes;
   for (const LeafSummary& s : table.summaries) {
     classes.own.push_back(s.leaf_class);
@@ -398,22 +451,31 @@ Result<SimplifyResult> Simplify(PointBatch cloud, const SimplifyOptions& options
   start = Clock::now();
   context.Report(Phase::kAnalyze, 0, octree.leaves().size());
   const AnalysisInputs inputs{cloud, octree, options};
-  LeafTable table = AnalyzeLeaves(inputs);
-  const LeafAdjacency adjacency = BuildLeafAdjacency(octree);
-  ResolveSpecialLeaves(inputs, adjacency, table);
-  const std::vector<int8_t> signs = OrientLeaves(table.frames, adjacency);
+  LeafTable table = ClassifyAllLeaves(inputs);
+  const std::vector<int8_t> signs =
+      OrientLeaves(LeafFrames{table.normals, table.centroids, table.top_z}, octree);
+  std::vector<Vec3f>().swap(table.centroids);
+  std::vector<float>().swap(table.top_z);
   stats.seconds_analyze = SecondsSince(start);
   if (context.IsCancelled()) return CancelledError("simplify cancelled while analysing leaves");
 
   start = Clock::now();
   context.Report(Phase::kSelect, 0, stats.requested_points);
   const MergeLists merges = BuildMergeLists(table);
-  std::vector<Vec3f> centroids(table.frames.size());
-  for (size_t i = 0; i < centroids.size(); ++i) centroids[i] = table.frames[i].centroid;
-  const std::vector<uint32_t> keep =
-      AllocateBudget(MakeBudgets(octree, table, merges, options.keep), stats.requested_points,
-                     HilbertOrder(octree), BudgetGroups(octree, stats.requested_points), centroids);
-  result.points = SelectPoints(inputs, adjacency, table, merges, keep, signs);
+  std::vector<uint32_t> keep =
+      AllocateBudget(MakeBudgets(octree, table, merges, options.keep), stats.requested_points);
+  // Flat leaves' points are taken together on a grid, as many as their budgets add up to.
+  const std::vector<uint8_t> density = FlatGridDensity(table, options.keep);
+  uint64_t flat_budget = 0;
+  for (size_t i = 0; i < keep.size(); ++i) flat_budget += density[i] ? keep[i] : 0;
+  GridSelection grid;
+  grid.points =
+      SelectOnGrid(cloud.positions(), octree.leaves(), density, octree.root(), flat_budget);
+  grid.leaf_begin = GridRanges(octree.leaves(), grid.points);
+  for (size_t i = 0; i < keep.size(); ++i) {
+    if (density[i]) keep[i] = grid.CountIn(i);
+  }
+  result.points = SelectPoints(inputs, table, merges, keep, signs, grid);
   stats.seconds_select = SecondsSince(start);
 
   stats.output_points = result.points.size();

@@ -1,6 +1,5 @@
-// Neighbours and BuildLeafAdjacency against brute force (ALGORITHMS.md §1).
+// Neighbours and Adjacent against brute force (ALGORITHMS.md §1).
 #include <gtest/gtest.h>
-#include <tbb/global_control.h>
 
 #include <algorithm>
 #include <array>
@@ -68,13 +67,12 @@ std::vector<std::vector<uint32_t>> Symmetrise(const std::vector<std::vector<uint
   return rows;
 }
 
-void ExpectAdjacencyEquals(const LeafAdjacency& adjacency,
-                           const std::vector<std::vector<uint32_t>>& rows) {
-  ASSERT_EQ(adjacency.offsets.size(), rows.size() + 1);
-  ASSERT_EQ(adjacency.offsets.back(), adjacency.targets.size());
+void ExpectAdjacencyEquals(const Octree& tree, const std::vector<std::vector<uint32_t>>& rows) {
+  ASSERT_EQ(tree.leaves().size(), rows.size());
+  std::vector<uint32_t> row;
   for (size_t a = 0; a < rows.size(); ++a) {
-    const std::span<const uint32_t> row = adjacency.Of(static_cast<uint32_t>(a));
-    ASSERT_TRUE(std::equal(row.begin(), row.end(), rows[a].begin(), rows[a].end())) << "row " << a;
+    tree.Adjacent(static_cast<uint32_t>(a), row);
+    ASSERT_EQ(row, rows[a]) << "row " << a;
   }
 }
 
@@ -125,41 +123,32 @@ TEST(AdjacencyTest, NeighboursAndAdjacencyMatchBruteForce) {
     if (std::string(c.shape) != "cube") {
       EXPECT_GT(coarser, 0u) << "no level changes exercised";
     }
-    ExpectAdjacencyEquals(BuildLeafAdjacency(tree), Symmetrise(expected));
+    ExpectAdjacencyEquals(tree, Symmetrise(expected));
   }
 }
 
-TEST(AdjacencyTest, EmptyAndSingleLeafTrees) {
-  PointBatch none;
-  const LeafAdjacency empty = BuildLeafAdjacency(Octree::Build(none, OctreeOptions{}));
-  EXPECT_EQ(empty.offsets, std::vector<uint64_t>{0});
-  EXPECT_TRUE(empty.targets.empty());
-
+TEST(AdjacencyTest, SingleLeafTreeHasNoAdjacency) {
   PointBatch one;
   one.Append(Vec3f(1, 1, 1));
-  const LeafAdjacency single = BuildLeafAdjacency(Octree::Build(one, OctreeOptions{}));
-  EXPECT_EQ(single.offsets, (std::vector<uint64_t>{0, 0}));
+  const Octree tree = Octree::Build(one, OctreeOptions{});
+  ASSERT_EQ(tree.leaves().size(), 1u);
+  std::vector<uint32_t> row = {7};
+  tree.Adjacent(0, row);
+  EXPECT_TRUE(row.empty());
 }
 
-TEST(AdjacencyTest, LargeTreeIsSymmetricAndDeterministic) {
+TEST(AdjacencyTest, LargeTreeAdjacencyIsTheSymmetricClosureOfNeighbours) {
   constexpr uint64_t kSeed = 31;
   SCOPED_TRACE(::testing::Message() << "seed " << kSeed);
   PointBatch points = testing::UniformSphere(300000, kSeed);
+  PointBatch cluster = testing::UniformCube(20000, kSeed + 1, 0.2f, 0.2002f);
+  points.AppendAll(cluster);
   const Octree tree = Octree::Build(points, OctreeOptions{});
   const size_t n = tree.leaves().size();
-  auto build = [&](int threads) {
-    tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
-    return BuildLeafAdjacency(tree);
-  };
-  const LeafAdjacency one = build(1);
-  const LeafAdjacency two = build(2);
-  ASSERT_EQ(one.offsets, two.offsets);
-  ASSERT_EQ(one.targets, two.targets);
-
-  // Equal to the symmetric closure of Neighbours (brute force is quadratic at this size).
+  // Brute force is quadratic at this size: compare with the closure of the tested Neighbours.
   std::vector<std::vector<uint32_t>> directed(n);
   for (size_t a = 0; a < n; ++a) tree.Neighbours(static_cast<uint32_t>(a), directed[a]);
-  ExpectAdjacencyEquals(one, Symmetrise(directed));
+  ExpectAdjacencyEquals(tree, Symmetrise(directed));
 }
 
 }  // namespace

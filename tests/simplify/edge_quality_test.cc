@@ -107,9 +107,9 @@ TEST(EdgeQualityTest, FandiskAtTenPercentKeepsSharpEdgesBetterThanAVoxelGrid) {
   EXPECT_NEAR(double(grid.size()), double(ours->points.size()), 0.01 * ours->points.size());
   EXPECT_GT(a.near_share, b.near_share);
   EXPECT_LT(a.mean_distance, b.mean_distance);
-  // The issue asks for 1.25 ×; measured 1.46 × (6.06e-3 vs 4.16e-3): the budget's rounding leaves
-  // a few holes larger than a voxel cell in flat areas. Guarded here at 1.5 × until fixed.
-  EXPECT_LE(a.hausdorff, 1.5 * b.hausdorff);
+  // Measured 1.14 × (4.73e-3 vs 4.16e-3): flat areas are sampled on a grid too, but keep original
+  // points where the voxel grid keeps centroids.
+  EXPECT_LE(a.hausdorff, 1.25 * b.hausdorff);
 }
 
 }  // namespace
