@@ -1,12 +1,17 @@
 #include "core/simplify/flat_grid.h"
 
-#include "core/geometry/box.h"
-
 #include <algorithm>
+#include <array>
+#include <atomic>
+#include <bit>
 #include <cmath>
 #include <limits>
+#include <mutex>
 #include <queue>
 #include <utility>
+
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
 
 namespace pcm {
 namespace {
@@ -44,19 +49,28 @@ class CellIndex {
     return (last_ = slots_[slot]).cell;
   }
 
-  uint32_t Find(uint64_t key) {
-    if (key == last_.key) return last_.cell;
+  uint32_t Find(uint64_t key) const {
     for (size_t slot = Slot(key); slots_[slot].key != kNoKey; slot = Next(slot)) {
-      if (slots_[slot].key == key) return (last_ = slots_[slot]).cell;
+      if (slots_[slot].key == key) return slots_[slot].cell;
     }
     return kNoCell;
   }
 
+  // Calls visit(key, cell) for every cell, in slot order.
+  template <typename Visit>
+  void ForEach(Visit visit) const {
+    for (const Entry& e : slots_) {
+      if (e.key != kNoKey) visit(e.key, e.cell);
+    }
+  }
+
  private:
+#pragma pack(push, 4)  // 12 bytes a slot, not 16
   struct Entry {
     uint64_t key = kNoKey;
     uint32_t cell = kNoCell;
   };
+#pragma pack(pop)
   size_t Slot(uint64_t key) const {
     key ^= key >> 31;  // splitmix64's finaliser
     key *= 0x7fb5d329728ea185ULL;
@@ -90,53 +104,149 @@ class Grid {
   Grid(const Cube& root, double cells_per_side) : origin_(root.min) {
     for (int d = 1; d <= 3; ++d) scale_[d] = cells_per_side * std::sqrt(double(d)) / root.side;
   }
-  uint64_t KeyOf(const Vec3f& p, uint8_t density) const {
+
+  // A point's cell, and where it lies in the cell in 1/65535ths of the cell's side per axis.
+  struct Place {
+    uint64_t key = 0;
+    std::array<uint16_t, 3> in_cell{};
+  };
+  Place Locate(const Vec3f& p, uint8_t density) const {
     const double scale = scale_[density];
-    auto axis = [&](int k) {
-      const double c = std::floor((double(p[k]) - origin_[k]) * scale);
-      return static_cast<uint64_t>(std::clamp(c, 0.0, double(kAxisMax)));
-    };
-    return axis(0) | axis(1) << kAxisBits | axis(2) << (2 * kAxisBits) |
-           uint64_t{density} << (3 * kAxisBits);
+    Place place;
+    place.key = uint64_t{density} << (3 * kAxisBits);
+    for (int k = 0; k < 3; ++k) {
+      const double at = (double(p[k]) - origin_[k]) * scale;
+      const double cell = std::clamp(std::floor(at), 0.0, double(kAxisMax));
+      place.key |= static_cast<uint64_t>(cell) << (k * kAxisBits);
+      place.in_cell[k] = static_cast<uint16_t>(std::clamp((at - cell) * 65535.0, 0.0, 65535.0));
+    }
+    return place;
   }
+  uint64_t KeyOf(const Vec3f& p, uint8_t density) const { return Locate(p, density).key; }
 
  private:
   Vec3d origin_;
   double scale_[4] = {0, 0, 0, 0};
 };
 
-// Calls visit(point index, density) for every point of a leaf with nonzero density.
-template <typename Visit>
-void ForEachGridPoint(std::span<const Leaf> leaves, std::span<const uint8_t> density, Visit visit) {
-  for (size_t i = 0; i < leaves.size(); ++i) {
-    if (density[i] == 0) continue;
-    for (uint32_t p = leaves[i].begin; p < leaves[i].begin + leaves[i].count; ++p) {
-      visit(p, density[i]);
+// The bounding box of a cell's points, in the cell's own 16-bit coordinates (Grid::Place).
+struct CellBox {
+  std::array<uint16_t, 3> lo = {65535, 65535, 65535};
+  std::array<uint16_t, 3> hi = {0, 0, 0};
+  void Extend(const std::array<uint16_t, 3>& q) {
+    for (int k = 0; k < 3; ++k) lo[k] = std::min(lo[k], q[k]), hi[k] = std::max(hi[k], q[k]);
+  }
+  void Extend(const CellBox& other) {
+    for (int k = 0; k < 3; ++k) {
+      lo[k] = std::min(lo[k], other.lo[k]), hi[k] = std::max(hi[k], other.hi[k]);
     }
   }
-}
+  // Squared distance from q to the box centre, in the cell's units.
+  float CentreDistance(const std::array<uint16_t, 3>& q) const {
+    float sum = 0;
+    for (int k = 0; k < 3; ++k) {
+      const float d = float(q[k]) - 0.5f * (float(lo[k]) + float(hi[k]));
+      sum += d * d;
+    }
+    return sum;
+  }
+};
 
-size_t CountCells(std::span<const Vec3f> positions, std::span<const Leaf> leaves,
-                  std::span<const uint8_t> density, const Grid& grid, CellIndex& index,
-                  size_t expected) {
+// Consecutive leaves holding about this many grid points are one task.
+constexpr uint64_t kChunkPoints = 1 << 15;
+
+// The grid's points: which leaves, cut into chunks of consecutive leaves for parallel passes.
+struct GridPoints {
+  std::span<const Vec3f> positions;
+  std::span<const Leaf> leaves;
+  std::span<const uint8_t> density;
+  std::vector<size_t> chunk_begin;  // leaf index where each chunk starts; last entry = leaves
+  uint64_t total = 0;
+
+  GridPoints(std::span<const Vec3f> p, std::span<const Leaf> l, std::span<const uint8_t> d)
+      : positions(p), leaves(l), density(d) {
+    uint64_t in_chunk = 0;
+    for (size_t i = 0; i < leaves.size(); ++i) {
+      if (density[i] == 0) continue;
+      if (chunk_begin.empty() || in_chunk >= kChunkPoints) chunk_begin.push_back(i), in_chunk = 0;
+      in_chunk += leaves[i].count;
+      total += leaves[i].count;
+    }
+    chunk_begin.push_back(leaves.size());
+  }
+  size_t chunks() const { return chunk_begin.size() - 1; }
+
+  // Calls visit(point index, density) for every grid point of chunk `c`, in order.
+  template <typename Visit>
+  void ForEachIn(size_t c, Visit visit) const {
+    for (size_t i = chunk_begin[c]; i < chunk_begin[c + 1]; ++i) {
+      if (density[i] == 0) continue;
+      for (uint32_t p = leaves[i].begin; p < leaves[i].begin + leaves[i].count; ++p) {
+        visit(p, density[i]);
+      }
+    }
+  }
+  template <typename Visit>
+  void ForEach(Visit visit) const {
+    for (size_t c = 0; c < chunks(); ++c) ForEachIn(c, visit);
+  }
+  // Runs body(chunk) for every chunk, in parallel.
+  template <typename Body>
+  void ForChunks(Body body) const {
+    tbb::parallel_for(size_t{0}, chunks(), body);
+  }
+};
+
+// The occupied cells: their index and, when `boxes` is given, their points' boxes and counts.
+// Chunks are gathered in parallel into local tables, each merged into `index` as it finishes,
+// so cell numbers depend on scheduling; nothing chosen from them does.
+size_t GatherCells(const GridPoints& points, const Grid& grid, size_t expected, CellIndex& index,
+                   std::vector<CellBox>* boxes, std::vector<uint32_t>* members) {
   index.Clear(expected);
-  ForEachGridPoint(leaves, density,
-                   [&](uint32_t p, uint8_t d) { index.Insert(grid.KeyOf(positions[p], d)); });
+  if (boxes) boxes->clear(), members->clear();
+  std::mutex merge;
+  struct Local {
+    CellIndex index;
+    std::vector<CellBox> boxes;
+    std::vector<uint32_t> members;
+  };
+  tbb::enumerable_thread_specific<Local> locals;
+  points.ForChunks([&](size_t c) {
+    Local& local = locals.local();
+    local.index.Clear(kChunkPoints / 4);
+    local.boxes.clear();
+    local.members.clear();
+    points.ForEachIn(c, [&](uint32_t p, uint8_t d) {
+      const Grid::Place place = grid.Locate(points.positions[p], d);
+      const uint32_t cell = local.index.Insert(place.key);
+      if (!boxes) return;
+      if (cell == local.boxes.size()) local.boxes.emplace_back(), local.members.push_back(0);
+      local.boxes[cell].Extend(place.in_cell);
+      ++local.members[cell];
+    });
+    const std::lock_guard<std::mutex> lock(merge);
+    local.index.ForEach([&](uint64_t key, uint32_t cell) {
+      const uint32_t global = index.Insert(key);
+      if (!boxes) return;
+      if (global == boxes->size()) boxes->emplace_back(), members->push_back(0);
+      (*boxes)[global].Extend(local.boxes[cell]);
+      (*members)[global] += local.members[cell];
+    });
+  });
   return index.size();
 }
 
 // The cells per side whose cell count is the largest not above `count` (or the finest grid).
 // Cell counts grow about as the square of cells per side on a surface: a secant step in that
 // model, then bisection, until the count is within 0.2 % below the target.
-double SearchCellsPerSide(std::span<const Vec3f> positions, std::span<const Leaf> leaves,
-                          std::span<const uint8_t> density, const Cube& root, uint64_t count,
-                          uint64_t grid_points, CellIndex& index) {
+double SearchCellsPerSide(const GridPoints& points, const Cube& root, uint64_t count,
+                          CellIndex& index) {
   // First guess: the leaves' squared sides estimate the area per point.
   double area = 0;
-  for (size_t i = 0; i < leaves.size(); ++i) {
-    if (density[i] == 0) continue;
-    const double side = root.CellSide(leaves[i].key.level());
-    area += side * side * density[i];
+  for (size_t i = 0; i < points.leaves.size(); ++i) {
+    if (points.density[i] == 0) continue;
+    const double side = root.CellSide(points.leaves[i].key.level());
+    area += side * side * points.density[i];
   }
   double guess = root.side * std::sqrt(double(count) / std::max(area, 1e-300));
   double below = 0, above = kMaxCellsPerSide;  // cells per side known to give <= / > count
@@ -145,7 +255,7 @@ double SearchCellsPerSide(std::span<const Vec3f> positions, std::span<const Leaf
   for (int pass = 0; pass < kMaxSearchPasses; ++pass) {
     guess = std::clamp(guess, 1.0, kMaxCellsPerSide);
     if (!(guess > below && guess < above)) guess = 0.5 * (below + above);
-    const uint64_t cells = CountCells(positions, leaves, density, Grid(root, guess), index, count);
+    const uint64_t cells = GatherCells(points, Grid(root, guess), count, index, nullptr, nullptr);
     if (cells <= count) {
       if (cells >= below_cells) below = guess, below_cells = cells;
       if (count - cells <= tolerance || guess >= kMaxCellsPerSide) break;
@@ -153,9 +263,62 @@ double SearchCellsPerSide(std::span<const Vec3f> positions, std::span<const Leaf
       above = guess;
     }
     guess *= std::sqrt(double(count) / double(cells));
-    if (cells >= grid_points) guess = 0.5 * (below + above);  // every point alone: halve
+    if (cells >= points.total) guess = 0.5 * (below + above);  // every point alone: halve
   }
   return below > 0 ? below : 1.0;
+}
+
+// The points the grid's rounding left over go, one at a time, to the cell with the most points
+// per kept point (ties: the cell whose first kept point comes first), each the point farthest
+// from those the cell keeps. `chosen` holds each cell's first point, by cell; extras are appended.
+void AddExtraPoints(const GridPoints& points, const Grid& grid, const CellIndex& index,
+                    std::span<const uint32_t> members, uint64_t extra,
+                    std::vector<uint32_t>& chosen) {
+  const size_t cells = members.size();
+  std::vector<uint32_t> kept(cells, 1);
+  using Entry = std::pair<double, uint32_t>;  // (points per kept point after one more, cell)
+  auto priority = [&](uint32_t c) { return double(members[c]) / (kept[c] + 1); };
+  auto later = [&](const Entry& a, const Entry& b) {
+    return a.first < b.first || (a.first == b.first && chosen[a.second] > chosen[b.second]);
+  };
+  std::priority_queue<Entry, std::vector<Entry>, decltype(later)> queue(later);
+  for (uint32_t c = 0; c < cells; ++c) {
+    if (members[c] > 1) queue.emplace(priority(c), c);
+  }
+  for (uint64_t given = 0; given < extra && !queue.empty(); ++given) {
+    const uint32_t c = queue.top().second;
+    queue.pop();
+    if (++kept[c] < members[c]) queue.emplace(priority(c), c);
+  }
+  // The points of cells keeping more than one, grouped by cell in point order.
+  std::vector<uint32_t> offsets(cells + 1, 0);
+  for (uint32_t c = 0; c < cells; ++c) {
+    offsets[c + 1] = offsets[c] + (kept[c] > 1 ? members[c] : 0);
+  }
+  std::vector<uint32_t> grouped(offsets[cells]);
+  std::vector<uint32_t> fill(offsets.begin(), offsets.end() - 1);
+  points.ForEach([&](uint32_t p, uint8_t d) {
+    const uint32_t cell = index.Find(grid.KeyOf(points.positions[p], d));
+    if (kept[cell] > 1) grouped[fill[cell]++] = p;
+  });
+  std::vector<float> distance;
+  for (uint32_t c = 0; c < cells; ++c) {
+    if (kept[c] < 2) continue;
+    const std::span<const uint32_t> group(grouped.data() + offsets[c], members[c]);
+    distance.assign(group.size(), std::numeric_limits<float>::infinity());
+    uint32_t last = chosen[c];
+    for (uint32_t k = 1; k < kept[c]; ++k) {
+      size_t best = 0;
+      for (size_t j = 0; j < group.size(); ++j) {
+        const float d = (points.positions[group[j]] - points.positions[last]).squaredNorm();
+        distance[j] = std::min(distance[j], d);
+        if (distance[j] > distance[best]) best = j;
+      }
+      last = group[best];
+      distance[best] = -1;  // taken
+      chosen.push_back(last);
+    }
+  }
 }
 
 }  // namespace
@@ -163,91 +326,44 @@ double SearchCellsPerSide(std::span<const Vec3f> positions, std::span<const Leaf
 std::vector<uint32_t> SelectOnGrid(std::span<const Vec3f> positions, std::span<const Leaf> leaves,
                                    std::span<const uint8_t> density, const Cube& root,
                                    uint64_t count) {
-  uint64_t grid_points = 0;
-  for (size_t i = 0; i < leaves.size(); ++i) grid_points += density[i] ? leaves[i].count : 0;
+  const GridPoints points(positions, leaves, density);
   std::vector<uint32_t> chosen;
-  if (count >= grid_points) {
-    chosen.reserve(grid_points);
-    ForEachGridPoint(leaves, density, [&](uint32_t p, uint8_t) { chosen.push_back(p); });
+  if (count >= points.total) {
+    chosen.reserve(points.total);
+    points.ForEach([&](uint32_t p, uint8_t) { chosen.push_back(p); });
     return chosen;
   }
   if (count == 0) return chosen;
 
   CellIndex index;
-  const Grid grid(root,
-                  SearchCellsPerSide(positions, leaves, density, root, count, grid_points, index));
-  // Pass 1: cells and their points' boxes. Pass 2: the point nearest each box's centre, which
-  // bounds the distance to the cell's farthest point better than the mean does.
-  index.Clear(count);
-  std::vector<Box3f> boxes;
+  const Grid grid(root, SearchCellsPerSide(points, root, count, index));
+  std::vector<CellBox> boxes;
   std::vector<uint32_t> members;
-  ForEachGridPoint(leaves, density, [&](uint32_t p, uint8_t d) {
-    const uint32_t cell = index.Insert(grid.KeyOf(positions[p], d));
-    if (cell == boxes.size()) boxes.emplace_back(), members.push_back(0);
-    boxes[cell].Extend(positions[p]);
-    ++members[cell];
-  });
-  const size_t cells = boxes.size();
-  std::vector<uint32_t> nearest(cells, 0);
-  std::vector<float> nearest_distance(cells, std::numeric_limits<float>::infinity());
-  ForEachGridPoint(leaves, density, [&](uint32_t p, uint8_t d) {
-    const uint32_t cell = index.Find(grid.KeyOf(positions[p], d));
-    const Vec3f centre = 0.5f * (boxes[cell].min + boxes[cell].max);
-    const float distance = (positions[p] - centre).squaredNorm();
-    if (distance < nearest_distance[cell]) nearest_distance[cell] = distance, nearest[cell] = p;
-  });
-  std::vector<Box3f>().swap(boxes);
-  std::vector<float>().swap(nearest_distance);
-  chosen = nearest;
-
-  // The points the grid's rounding left over go, one at a time, to the cell with the most
-  // points per kept point (ties: the first cell), each the point farthest from those it keeps.
-  const uint64_t extra = count - std::min<uint64_t>(count, cells);
-  if (extra > 0) {
-    std::vector<uint32_t> kept(cells, 1);
-    using Entry = std::pair<double, uint32_t>;  // (points per kept point after one more, -cell)
-    auto priority = [&](uint32_t c) { return double(members[c]) / (kept[c] + 1); };
-    auto later = [](const Entry& a, const Entry& b) {
-      return a.first < b.first || (a.first == b.first && a.second > b.second);
-    };
-    std::priority_queue<Entry, std::vector<Entry>, decltype(later)> queue(later);
-    for (uint32_t c = 0; c < cells; ++c) {
-      if (members[c] > 1) queue.emplace(priority(c), c);
-    }
-    for (uint64_t given = 0; given < extra && !queue.empty(); ++given) {
-      const uint32_t c = queue.top().second;
-      queue.pop();
-      if (++kept[c] < members[c]) queue.emplace(priority(c), c);
-    }
-    // The points of cells keeping more than one, grouped by cell.
-    std::vector<uint32_t> offsets(cells + 1, 0);
-    for (uint32_t c = 0; c < cells; ++c)
-      offsets[c + 1] = offsets[c] + (kept[c] > 1 ? members[c] : 0);
-    std::vector<uint32_t> grouped(offsets[cells]);
-    std::vector<uint32_t> fill(offsets.begin(), offsets.end() - 1);
-    ForEachGridPoint(leaves, density, [&](uint32_t p, uint8_t d) {
-      const uint32_t cell = index.Find(grid.KeyOf(positions[p], d));
-      if (kept[cell] > 1) grouped[fill[cell]++] = p;
-    });
-    std::vector<float> distance;
-    for (uint32_t c = 0; c < cells; ++c) {
-      if (kept[c] < 2) continue;
-      const std::span<const uint32_t> points(grouped.data() + offsets[c], members[c]);
-      distance.assign(points.size(), std::numeric_limits<float>::infinity());
-      uint32_t last = nearest[c];
-      for (uint32_t k = 1; k < kept[c]; ++k) {
-        size_t best = 0;
-        for (size_t j = 0; j < points.size(); ++j) {
-          distance[j] =
-              std::min(distance[j], (positions[points[j]] - positions[last]).squaredNorm());
-          if (distance[j] > distance[best]) best = j;
-        }
-        last = points[best];
-        distance[best] = -1;  // taken
-        chosen.push_back(last);
+  const size_t cells = GatherCells(points, grid, count, index, &boxes, &members);
+  // Each cell keeps the point nearest its box's centre (ties: the first point): the smallest
+  // (distance bits, point) pair, which orders as the distance since distances are not negative.
+  std::vector<std::atomic<uint64_t>> nearest(cells);
+  for (auto& n : nearest) n.store(~uint64_t{0}, std::memory_order_relaxed);
+  points.ForChunks([&](size_t c) {
+    uint64_t last_key = kNoKey;
+    uint32_t cell = kNoCell;
+    points.ForEachIn(c, [&](uint32_t p, uint8_t d) {
+      const Grid::Place place = grid.Locate(positions[p], d);
+      if (place.key != last_key) cell = index.Find(place.key), last_key = place.key;
+      const uint64_t candidate =
+          uint64_t{std::bit_cast<uint32_t>(boxes[cell].CentreDistance(place.in_cell))} << 32 | p;
+      uint64_t best = nearest[cell].load(std::memory_order_relaxed);
+      while (candidate < best &&
+             !nearest[cell].compare_exchange_weak(best, candidate, std::memory_order_relaxed)) {
       }
-    }
-  }
+    });
+  });
+  std::vector<CellBox>().swap(boxes);
+  chosen.resize(cells);
+  for (size_t c = 0; c < cells; ++c) chosen[c] = static_cast<uint32_t>(nearest[c].load());
+  std::vector<std::atomic<uint64_t>>().swap(nearest);
+  const uint64_t extra = count - std::min<uint64_t>(count, cells);
+  if (extra > 0) AddExtraPoints(points, grid, index, members, extra, chosen);
   std::sort(chosen.begin(), chosen.end());
   return chosen;
 }

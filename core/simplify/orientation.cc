@@ -5,6 +5,8 @@
 #include <cmath>
 #include <numeric>
 
+#include <tbb/parallel_for.h>
+
 namespace pcm {
 namespace {
 
@@ -51,45 +53,154 @@ class LinkQueue {
   int top_ = -1;
 };
 
+// Orientation runs in two levels, so that its first and costly one is parallel: each block of
+// consecutive leaves (a compact region, leaves being in Morton order) is oriented on its own,
+// part by part; then the parts are oriented against one another over the links between blocks.
+constexpr uint32_t kBlockLeaves = 4096;
+
+// A link between leaves of different blocks, a < b.
+struct CrossLink {
+  uint32_t a = 0;
+  uint32_t b = 0;
+  int8_t bucket = 0;
+};
+
+// Prim's algorithm over a graph given by `for_each_link(node, visit(next, bucket, relation))`,
+// where relation (+1 / -1) is how next's orientation follows node's. Nodes are oriented
+// starting from each seed of `seeds` not yet reached; `orient(seed)` gives a seed's own sign.
+// Fills `sign` (0 = unreached) and, when given, `tree`: the index among the seeds that started
+// a tree of the seed each node was reached from.
+template <typename ForEachLink, typename SeedSign>
+void Propagate(std::span<const uint32_t> seeds, ForEachLink for_each_link, SeedSign seed_sign,
+               std::span<int8_t> sign, std::span<uint32_t> tree,
+               std::vector<uint32_t>* tree_seeds) {
+  const size_t n = sign.size();
+  std::vector<int8_t> best_bucket(n, -1), relation_from_parent(n, 1);
+  std::vector<uint32_t> parent(n, 0);
+  LinkQueue queue;
+  auto visit = [&](uint32_t node) {
+    for_each_link(node, [&](uint32_t next, int bucket, int8_t relation) {
+      if (sign[next] != 0 || bucket <= best_bucket[next]) return;
+      best_bucket[next] = static_cast<int8_t>(bucket);
+      parent[next] = node;
+      relation_from_parent[next] = relation;
+      queue.Push(next, bucket);
+    });
+  };
+  for (uint32_t seed : seeds) {
+    if (sign[seed] != 0) continue;
+    if (!tree.empty()) tree[seed] = static_cast<uint32_t>(tree_seeds->size());
+    if (tree_seeds) tree_seeds->push_back(seed);
+    sign[seed] = seed_sign(seed);
+    visit(seed);
+    uint32_t node;
+    int bucket;
+    while (queue.Pop(node, bucket)) {
+      if (sign[node] != 0 || bucket != best_bucket[node]) continue;  // stale entry
+      sign[node] = static_cast<int8_t>(sign[parent[node]] * relation_from_parent[node]);
+      if (!tree.empty()) tree[node] = tree[parent[node]];
+      visit(node);
+    }
+  }
+}
+
+// +1 when b's normal agrees with a's as they are, else -1.
+int8_t Relation(const LeafFrames& frames, uint32_t a, uint32_t b) {
+  return frames.normals[a].dot(frames.normals[b]) >= 0 ? 1 : -1;
+}
+
 }  // namespace
 
 std::vector<int8_t> OrientLeaves(const LeafFrames& frames, const Octree& octree) {
   const uint32_t n = static_cast<uint32_t>(frames.normals.size());
-  std::vector<int8_t> sign(n, 0);  // 0 = not yet oriented
-  std::vector<int8_t> best_bucket(n, -1);
-  std::vector<uint32_t> parent(n, 0);
-  std::vector<uint32_t> by_height(n);
-  std::iota(by_height.begin(), by_height.end(), 0u);
-  std::stable_sort(by_height.begin(), by_height.end(),
-                   [&](uint32_t a, uint32_t b) { return frames.top_z[a] > frames.top_z[b]; });
-  LinkQueue queue;
-  std::vector<uint32_t> adjacent;
-  auto visit = [&](uint32_t leaf) {
-    octree.Adjacent(leaf, adjacent);
-    for (uint32_t next : adjacent) {
-      if (sign[next] != 0) continue;
-      const int bucket = BucketOf(LinkScore(frames, leaf, next));
-      if (bucket > best_bucket[next]) {
-        best_bucket[next] = static_cast<int8_t>(bucket);
-        parent[next] = leaf;
-        queue.Push(next, bucket);
+  const uint32_t blocks = (n + kBlockLeaves - 1) / kBlockLeaves;
+  std::vector<int8_t> sign(n, 0);
+  std::vector<uint32_t> part(n, 0);                        // index into the block's parts
+  std::vector<std::vector<uint32_t>> block_parts(blocks);  // each part's seed, its highest leaf
+  std::vector<std::vector<CrossLink>> block_links(blocks);
+  auto block_of = [](uint32_t leaf) { return leaf / kBlockLeaves; };
+
+  // Level 1, per block in parallel: Prim inside the block; links leaving it are kept.
+  tbb::parallel_for(uint32_t{0}, blocks, [&](uint32_t block) {
+    const uint32_t begin = block * kBlockLeaves, end = std::min(n, begin + kBlockLeaves);
+    const uint32_t size = end - begin;
+    std::vector<uint32_t> by_height(size);
+    std::iota(by_height.begin(), by_height.end(), 0u);
+    std::stable_sort(by_height.begin(), by_height.end(), [&](uint32_t a, uint32_t b) {
+      return frames.top_z[begin + a] > frames.top_z[begin + b];
+    });
+    std::vector<uint32_t> adjacent;
+    std::vector<CrossLink>& links = block_links[block];
+    auto for_each_link = [&](uint32_t local, auto visit) {
+      const uint32_t leaf = begin + local;
+      octree.Adjacent(leaf, adjacent);
+      for (uint32_t next : adjacent) {
+        const int bucket = BucketOf(LinkScore(frames, leaf, next));
+        if (next >= begin && next < end) {
+          visit(next - begin, bucket, Relation(frames, leaf, next));
+        } else if (leaf < next) {
+          links.push_back({leaf, next, static_cast<int8_t>(bucket)});
+        }
+      }
+    };
+    auto seed_sign = [&](uint32_t local) -> int8_t {
+      return frames.normals[begin + local].z() >= 0 ? 1 : -1;
+    };
+    Propagate(by_height, for_each_link, seed_sign, std::span(sign).subspan(begin, size),
+              std::span(part).subspan(begin, size), &block_parts[block]);
+  });
+
+  // Level 2: the parts, oriented against one another over the cross-block links.
+  std::vector<uint32_t> first_part(blocks + 1, 0);
+  for (uint32_t b = 0; b < blocks; ++b) first_part[b + 1] = first_part[b] + block_parts[b].size();
+  const uint32_t parts = first_part[blocks];
+  auto part_of = [&](uint32_t leaf) { return first_part[block_of(leaf)] + part[leaf]; };
+  struct PartLink {
+    uint32_t other;
+    int8_t bucket;
+    int8_t relation;
+  };
+  std::vector<uint32_t> offsets(parts + 1, 0);
+  for (const auto& links : block_links) {
+    for (const CrossLink& l : links) ++offsets[part_of(l.a) + 1], ++offsets[part_of(l.b) + 1];
+  }
+  for (uint32_t p = 0; p < parts; ++p) offsets[p + 1] += offsets[p];
+  std::vector<PartLink> part_links(offsets[parts]);
+  {
+    std::vector<uint32_t> fill(offsets.begin(), offsets.end() - 1);
+    for (const auto& links : block_links) {
+      for (const CrossLink& l : links) {
+        const int8_t relation =
+            static_cast<int8_t>(Relation(frames, l.a, l.b) * sign[l.a] * sign[l.b]);
+        const uint32_t pa = part_of(l.a), pb = part_of(l.b);
+        part_links[fill[pa]++] = {pb, l.bucket, relation};
+        part_links[fill[pb]++] = {pa, l.bucket, relation};
       }
     }
-  };
-  for (uint32_t seed : by_height) {
-    if (sign[seed] != 0) continue;
-    sign[seed] = frames.normals[seed].z() >= 0 ? 1 : -1;
-    visit(seed);
-    uint32_t leaf;
-    int bucket;
-    while (queue.Pop(leaf, bucket)) {
-      if (sign[leaf] != 0 || bucket != best_bucket[leaf]) continue;  // stale entry
-      const uint32_t from = parent[leaf];
-      const float agree = frames.normals[from].dot(frames.normals[leaf]) * sign[from];
-      sign[leaf] = agree >= 0 ? 1 : -1;
-      visit(leaf);
+  }
+  std::vector<std::vector<CrossLink>>().swap(block_links);
+  std::vector<uint32_t> seeds(parts);  // parts by their highest leaf, highest first
+  std::vector<uint32_t> top_leaf(parts);
+  for (uint32_t b = 0; b < blocks; ++b) {
+    for (uint32_t k = 0; k < block_parts[b].size(); ++k) {
+      top_leaf[first_part[b] + k] = b * kBlockLeaves + block_parts[b][k];
     }
   }
+  std::iota(seeds.begin(), seeds.end(), 0u);
+  std::stable_sort(seeds.begin(), seeds.end(), [&](uint32_t a, uint32_t b) {
+    return frames.top_z[top_leaf[a]] > frames.top_z[top_leaf[b]];
+  });
+  std::vector<int8_t> flip(parts, 0);
+  auto for_each_link = [&](uint32_t p, auto visit) {
+    for (uint32_t k = offsets[p]; k < offsets[p + 1]; ++k) {
+      visit(part_links[k].other, part_links[k].bucket, part_links[k].relation);
+    }
+  };
+  // A part seeding its connected set keeps its orientation: its top leaf already points to +z.
+  Propagate(
+      seeds, for_each_link, [](uint32_t) -> int8_t { return 1; }, flip, {}, nullptr);
+  for (uint32_t leaf = 0; leaf < n; ++leaf)
+    sign[leaf] = static_cast<int8_t>(sign[leaf] * flip[part_of(leaf)]);
   return sign;
 }
 

@@ -33,7 +33,9 @@ struct LeafSummary {
   // The class the leaf is simplified as: its own, or for a special leaf the class of its
   // neighbourhood (its points and its neighbours').
   LeafClass acts_as = LeafClass::kFlat;
-  float l0 = 0;
+  // §4.4.3: curved flat leaves (λ0 above 0.03, 0.075) keep two or three times as many points;
+  // special leaves count as flat.
+  uint8_t flat_weight = 1;
   uint32_t merged_into = kNone;  // special leaves: the crease or corner leaf taking them
   uint32_t geometry = kNone;     // leaves simplified as crease or corner: their frame's index
 };
@@ -164,7 +166,8 @@ LeafTable AnalyzeLeaves(const AnalysisInputs& in, GeometryCollector& frames) {
     LeafSummary& summary = table.summaries[i];
     summary.leaf_class = summary.acts_as = features.leaf_class;
     summary.rule = features.rule;
-    summary.l0 = static_cast<float>(features.eigen.l0());
+    summary.flat_weight =
+        static_cast<uint8_t>(FlatLeafWeight(features.eigen.l0(), in.options.keep));
     const LeafGeometry geometry = MakeLeafGeometry(features);
     table.normals[i] = geometry.normal.cast<float>();
     table.centroids[i] = features.eigen.mean.cast<float>();
@@ -184,7 +187,6 @@ void ResolveSpecialLeaves(const AnalysisInputs& in, LeafTable& table, GeometryCo
     NeighbourhoodScratch& scratch = scratches.local();
     const LeafFeatures around = AnalyzeNeighbourhood(in, i, scratch);
     LeafGeometry geometry = MakeLeafGeometry(around);
-    summary.l0 = static_cast<float>(around.eigen.l0());
     table.normals[i] = geometry.normal.cast<float>();
     const Leaf& leaf = in.octree.leaves()[i];
     const auto points = LeafPoints(in.cloud, leaf);
@@ -257,7 +259,6 @@ std::vector<LeafBudget> MakeBudgets(const Octree& octree, const LeafTable& table
     }
     uint32_t available = leaves[i].count;
     for (uint32_t m : merges.Of(i)) available += leaves[m].count;
-    const bool special = s.leaf_class == LeafClass::kSpecial;
     switch (s.acts_as) {
       case LeafClass::kCrease:
         b = {keep.crease_minimum, available, keep.feature_weight};
@@ -265,24 +266,19 @@ std::vector<LeafBudget> MakeBudgets(const Octree& octree, const LeafTable& table
       case LeafClass::kCorner:
         b = {keep.corner_minimum, available, keep.feature_weight};
         break;
-      default: {
-        // §4.4.3: curved flat leaves (λ0 above 0.03, 0.075) keep two or three times as many.
-        const uint32_t weight = special ? 1 : FlatLeafWeight(s.l0, keep);
-        b = {0, available, static_cast<float>(weight)};
-      }
+      default:
+        b = {0, available, static_cast<float>(s.flat_weight)};
     }
   }
   return budgets;
 }
 
 // The flat grid's density for each leaf: its budget weight when on the grid, else 0.
-std::vector<uint8_t> FlatGridDensity(const LeafTable& table, const KeepCounts& keep) {
+std::vector<uint8_t> FlatGridDensity(const LeafTable& table) {
   std::vector<uint8_t> density(table.summaries.size(), 0);
   for (size_t i = 0; i < density.size(); ++i) {
     const LeafSummary& s = table.summaries[i];
-    if (!OnFlatGrid(s)) continue;
-    density[i] =
-        static_cast<uint8_t>(s.leaf_class == LeafClass::kSpecial ? 1 : FlatLeafWeight(s.l0, keep));
+    if (OnFlatGrid(s)) density[i] = s.flat_weight;
   }
   return density;
 }
@@ -465,7 +461,7 @@ Result<SimplifyResult> Simplify(PointBatch cloud, const SimplifyOptions& options
   std::vector<uint32_t> keep =
       AllocateBudget(MakeBudgets(octree, table, merges, options.keep), stats.requested_points);
   // Flat leaves' points are taken together on a grid, as many as their budgets add up to.
-  const std::vector<uint8_t> density = FlatGridDensity(table, options.keep);
+  const std::vector<uint8_t> density = FlatGridDensity(table);
   uint64_t flat_budget = 0;
   for (size_t i = 0; i < keep.size(); ++i) flat_budget += density[i] ? keep[i] : 0;
   GridSelection grid;
