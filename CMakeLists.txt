@@ -29,6 +29,7 @@ find_package(CLI11 REQUIRED)
 find_package(nanoflann REQUIRED)
 find_package(FastFloat REQUIRED)
 find_package(nlohmann_json REQUIRED)
+find_package(PNG REQUIRED)
 find_package(Threads REQUIRED)
 
 add_subdirectory(core)

@@ -1,3 +1,8 @@
+# `pcm render`'s flag parsing, on its own so tests can link it without the commands.
+add_library(pcm_render_options STATIC render_options.cc)
+target_include_directories(pcm_render_options PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(pcm_render_options PUBLIC pcm_render)
+
 add_library(pcm_client_lib STATIC commands.cc progress_bar.cc summary.cc)
 target_include_directories(pcm_client_lib PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(pcm_client_lib PUBLIC pcm_pipeline pcm_sampling pcm_io CLI11::CLI11

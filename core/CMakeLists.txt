@@ -24,3 +24,6 @@ pcm_library(pcm_simplify SOURCES simplify/budget.cc simplify/flat_grid.cc simpli
             simplify/orientation.cc simplify/simplify.cc
             DEPS pcm_features TBB::tbb)
 pcm_library(pcm_pipeline SOURCES pipeline/simplify_job.cc DEPS pcm_simplify pcm_io)
+pcm_library(pcm_render SOURCES render/camera.cc render/font.cc render/image.cc render/png.cc
+            render/render.cc render/shading.cc render/splat.cc
+            DEPS pcm_geometry PNG::PNG TBB::tbb)
