@@ -1,3 +1,9 @@
+# The compare report's formatting, on its own so tests can link it without the commands.
+add_library(pcm_compare_summary STATIC compare_summary.cc)
+target_include_directories(pcm_compare_summary PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(pcm_compare_summary PUBLIC pcm_compare nlohmann_json::nlohmann_json
+                      spdlog::spdlog)
+
 # `pcm render`'s flag parsing, on its own so tests can link it without the commands.
 add_library(pcm_render_options STATIC render_options.cc)
 target_include_directories(pcm_render_options PUBLIC ${PROJECT_SOURCE_DIR})

@@ -27,3 +27,7 @@ pcm_library(pcm_pipeline SOURCES pipeline/simplify_job.cc DEPS pcm_simplify pcm_
 pcm_library(pcm_render SOURCES render/camera.cc render/font.cc render/image.cc render/png.cc
             render/render.cc render/shading.cc render/splat.cc
             DEPS pcm_geometry PNG::PNG TBB::tbb)
+pcm_library(pcm_compare SOURCES compare/cloud_distances.cc compare/mesh_distance.cc
+            compare/compact_bias.cc compare/leaf_measures.cc compare/refined_compare.cc
+            compare/compare.cc compare/parallel.cc
+            DEPS pcm_simplify pcm_io TBB::tbb)
