@@ -23,7 +23,10 @@ pcm_library(pcm_features SOURCES features/pca.cc features/classify.cc features/p
 pcm_library(pcm_simplify SOURCES simplify/budget.cc simplify/flat_grid.cc simplify/leaf_selection.cc
             simplify/orientation.cc simplify/simplify.cc
             DEPS pcm_features TBB::tbb)
-pcm_library(pcm_pipeline SOURCES pipeline/simplify_job.cc DEPS pcm_simplify pcm_io)
+pcm_library(pcm_refine SOURCES refine/fan.cc refine/local_surface.cc refine/loop_rules.cc
+            refine/refine.cc DEPS pcm_octree TBB::tbb)
+pcm_library(pcm_pipeline SOURCES pipeline/job_io.cc pipeline/refine_job.cc
+            pipeline/simplify_job.cc DEPS pcm_simplify pcm_refine pcm_io)
 pcm_library(pcm_render SOURCES render/camera.cc render/font.cc render/image.cc render/png.cc
             render/render.cc render/shading.cc render/splat.cc
             DEPS pcm_geometry PNG::PNG TBB::tbb)

@@ -14,6 +14,8 @@ const char* PhaseName(Phase phase) {
       return "select";
     case Phase::kWrite:
       return "write";
+    case Phase::kRefine:
+      return "refine";
   }
   return "unknown";
 }

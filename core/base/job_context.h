@@ -10,7 +10,14 @@
 namespace pcm {
 
 // A phase of a job, for progress reports.
-enum class Phase : int { kRead = 0, kBuild = 1, kAnalyze = 2, kSelect = 3, kWrite = 4 };
+enum class Phase : int {
+  kRead = 0,
+  kBuild = 1,
+  kAnalyze = 2,
+  kSelect = 3,
+  kWrite = 4,
+  kRefine = 5,
+};
 
 const char* PhaseName(Phase phase);
 

@@ -1,58 +1,14 @@
 #include "core/pipeline/simplify_job.h"
 
-#include <algorithm>
-#include <charconv>
-#include <chrono>
-
 #include <tbb/task_arena.h>
 
+#include "core/pipeline/job_io.h"
+
 namespace pcm {
-namespace {
 
-using Clock = std::chrono::steady_clock;
-double SecondsSince(Clock::time_point start) {
-  return std::chrono::duration<double>(Clock::now() - start).count();
-}
-
-constexpr size_t kWriteChunkPoints = 64 * 1024;
-
-Result<PointBatch> ReadAll(PointSource& source, const JobContext& context) {
-  PointBatch cloud;  // positions only: simplification computes its own normals
-  const uint64_t total = source.info().point_count.value_or(0);
-  if (total > 0) cloud.Reserve(total);
-  uint64_t chunks = 0;
-  while (true) {
-    PCM_ASSIGN_OR_RETURN(PointBatch chunk, source.Next());
-    if (chunk.empty()) break;
-    cloud.AppendAll(chunk);
-    if (context.IsCancelled()) return CancelledError("job cancelled while reading its input");
-    if (++chunks % 16 == 0) context.Report(Phase::kRead, cloud.size(), total);
-  }
-  context.Report(Phase::kRead, cloud.size(), total);
-  return cloud;
-}
-
-Status WriteAll(const PointBatch& points, PointSink& sink, const JobContext& context) {
-  PointBatch chunk(points.attributes());
-  for (size_t begin = 0; begin < points.size(); begin += kWriteChunkPoints) {
-    const size_t end = std::min(points.size(), begin + kWriteChunkPoints);
-    chunk.Clear();
-    for (size_t i = begin; i < end; ++i) chunk.AppendFrom(points, i);
-    PCM_RETURN_IF_ERROR(sink.Write(chunk));
-    if (context.IsCancelled()) return CancelledError("job cancelled while writing its output");
-    context.Report(Phase::kWrite, end, points.size());
-  }
-  return sink.Commit();
-}
-
-// The shortest text that reads back as exactly `v` (0.1, not 0.10000000000000001).
-std::string FormatDouble(double v) {
-  char text[64];
-  const auto result = std::to_chars(text, text + sizeof text, v);
-  return std::string(text, result.ptr);
-}
-
-}  // namespace
+using pipeline_internal::Clock;
+using pipeline_internal::FormatDouble;
+using pipeline_internal::SecondsSince;
 
 std::vector<std::string> SimplifyHeaderComments(const SimplifyOptions& options,
                                                 uint64_t original_points) {
@@ -81,7 +37,8 @@ Result<SimplifyJobSummary> RunSimplifyJob(PointSource& source, const SinkFactory
   tbb::task_arena arena(context.threads > 0 ? context.threads : tbb::task_arena::automatic);
   Result<SimplifyJobSummary> outcome = arena.execute([&]() -> Result<SimplifyJobSummary> {
     auto start = Clock::now();
-    PCM_ASSIGN_OR_RETURN(PointBatch cloud, ReadAll(source, context));
+    // Positions only: simplification computes its own normals.
+    PCM_ASSIGN_OR_RETURN(PointBatch cloud, pipeline_internal::ReadAll(source, {}, context));
     summary.seconds_read = SecondsSince(start);
     const uint64_t original_points = cloud.size();
     PCM_ASSIGN_OR_RETURN(SimplifyResult result, Simplify(std::move(cloud), options, context));
@@ -89,7 +46,7 @@ Result<SimplifyJobSummary> RunSimplifyJob(PointSource& source, const SinkFactory
     start = Clock::now();
     PCM_ASSIGN_OR_RETURN(std::unique_ptr<PointSink> sink,
                          open_sink(SimplifyHeaderComments(options, original_points)));
-    PCM_RETURN_IF_ERROR(WriteAll(result.points, *sink, context));
+    PCM_RETURN_IF_ERROR(pipeline_internal::WriteAll(result.points, *sink, context));
     summary.seconds_write = SecondsSince(start);
     return summary;
   });

@@ -10,14 +10,10 @@
 #include "core/base/job_context.h"
 #include "core/base/status.h"
 #include "core/io/point_stream.h"
+#include "core/pipeline/job.h"
 #include "core/simplify/simplify.h"
 
 namespace pcm {
-
-// Opens the job's output once the job knows its header comments (original point count and
-// options, so a later `refine` can read them back).
-using SinkFactory =
-    std::function<Result<std::unique_ptr<PointSink>>(const std::vector<std::string>& comments)>;
 
 struct SimplifyJobSummary {
   SimplifyStats stats;

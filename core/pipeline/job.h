@@ -1,0 +1,23 @@
+// What every job's entry point shares (ARCHITECTURE.md "One job, end to end").
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/base/status.h"
+#include "core/io/point_stream.h"
+
+namespace pcm {
+
+// Opens the job's output once the job knows its header comments (original point count and
+// options, so that a later job can read them back).
+using SinkFactory =
+    std::function<Result<std::unique_ptr<PointSink>>(const std::vector<std::string>& comments)>;
+
+// The value of the header comment "pcm KEY VALUE" among `comments`, if present.
+std::optional<std::string> HeaderValue(const std::vector<std::string>& comments,
+                                       const std::string& key);
+
+}  // namespace pcm

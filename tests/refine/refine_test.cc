@@ -1,0 +1,126 @@
+// Refinement on analytic shapes, its options and its refusals.
+#include <cmath>
+#include <random>
+
+#include <gtest/gtest.h>
+#include <tbb/global_control.h>
+
+#include "core/refine/refine.h"
+
+namespace pcm {
+namespace {
+
+// `n` points uniformly on the unit sphere, with outward normals, tagged flat.
+PointBatch Sphere(size_t n, uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<float> g(0, 1);
+  PointBatch cloud(Attributes{.normals = true, .features = true});
+  while (cloud.size() < n) {
+    const Vec3f v(g(rng), g(rng), g(rng));
+    if (v.norm() < 1e-3f) continue;
+    cloud.Append(v.normalized(), v.normalized(), Feature::kFlat);
+  }
+  return cloud;
+}
+
+TEST(RefineTest, ASphereRefinedTenfoldStaysOnTheSphere) {
+  RefineOptions options;
+  options.factor = 10;
+  auto refined = Refine(Sphere(20000, 3), options);
+  ASSERT_TRUE(refined.ok()) << refined.status().ToString();
+  const RefineStats& stats = refined->stats;
+  EXPECT_EQ(stats.output_points, 200000u);
+  EXPECT_TRUE(stats.target_reached);
+  double worst = 0, sum = 0;
+  for (const Vec3f& p : refined->points.positions()) {
+    const double off = std::abs(double(p.norm()) - 1);
+    worst = std::max(worst, off);
+    sum += off;
+  }
+  for (size_t i = 0; i < refined->points.size(); ++i) {
+    ASSERT_NEAR(refined->points.normals()[i].norm(), 1.0f, 1e-4f);
+    ASSERT_GT(refined->points.normals()[i].dot(refined->points.positions()[i]), 0.9f);
+  }
+  std::printf("sphere 20k -> 200k in %zu rounds: |r - 1| mean %.2e max %.2e, extent change %.2e\n",
+              stats.rounds.size(), sum / refined->points.size(), worst, stats.extent_change);
+  EXPECT_LT(worst, 0.002) << "a new point left the sphere by more than 0.2 % of its radius";
+  EXPECT_LT(std::abs(stats.extent_change), 0.002) << "the model shrank or grew";
+}
+
+TEST(RefineTest, TargetsAreMetAndTheResultDoesNotDependOnThreads) {
+  auto run = [](int threads, RefineOptions options) {
+    tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
+    return Refine(Sphere(5000, 9), options);
+  };
+  RefineOptions by_target;
+  by_target.target_points = 23456;
+  auto one = run(1, by_target), two = run(2, by_target);
+  ASSERT_TRUE(one.ok() && two.ok());
+  EXPECT_EQ(one->points.size(), 23456u);
+  ASSERT_EQ(two->points.size(), one->points.size());
+  for (size_t i = 0; i < one->points.size(); ++i) {
+    ASSERT_EQ(one->points.positions()[i], two->points.positions()[i]) << "point " << i;
+    ASSERT_EQ(one->points.normals()[i], two->points.normals()[i]);
+  }
+  RefineOptions by_rate;
+  by_rate.rate = 1.0;
+  by_rate.original_points = 50000;
+  auto rated = run(2, by_rate);
+  ASSERT_TRUE(rated.ok());
+  EXPECT_EQ(rated->points.size(), 50000u);
+  RefineOptions same;
+  same.factor = 1;
+  auto copy = run(2, same);
+  ASSERT_TRUE(copy.ok());
+  EXPECT_EQ(copy->points.size(), 5000u);
+  EXPECT_TRUE(copy->stats.rounds.empty());
+}
+
+TEST(RefineTest, BadInputIsRefusedWithTheReason) {
+  RefineOptions options;
+  options.factor = 4;
+  auto empty = Refine(PointBatch(Attributes{.normals = true}), options);
+  EXPECT_EQ(empty.status().code(), StatusCode::kInvalidArgument);
+
+  PointBatch bare;
+  bare.Append(Vec3f(0, 0, 0));
+  auto no_normals = Refine(std::move(bare), options);
+  EXPECT_EQ(no_normals.status().code(), StatusCode::kFailedPrecondition);
+  EXPECT_NE(no_normals.status().message().find("no normals"), std::string::npos);
+
+  RefineOptions shrink;
+  shrink.target_points = 100;
+  auto below = Refine(Sphere(1000, 1), shrink);
+  EXPECT_EQ(below.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(below.status().message().find("below the input"), std::string::npos);
+
+  RefineOptions rate_alone;
+  rate_alone.rate = 1;
+  auto unknown = Refine(Sphere(1000, 1), rate_alone);
+  EXPECT_EQ(unknown.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(unknown.status().message().find("original point count"), std::string::npos);
+
+  RefineOptions two;
+  two.factor = 2;
+  two.target_points = 5000;
+  EXPECT_EQ(ValidateRefineOptions(two).code(), StatusCode::kInvalidArgument);
+  RefineOptions none;
+  EXPECT_EQ(ValidateRefineOptions(none).code(), StatusCode::kInvalidArgument);
+}
+
+TEST(RefineTest, ACloudWithoutNeighboursSaysItFellShort) {
+  PointBatch lonely(Attributes{.normals = true, .features = true});
+  // Two points facing each other: neither has a neighbour on its own side to make a fan with.
+  lonely.Append(Vec3f(0, 0, 0), Vec3f::UnitX(), Feature::kFlat);
+  lonely.Append(Vec3f(1, 0, 0), -Vec3f::UnitX(), Feature::kFlat);
+  RefineOptions options;
+  options.factor = 3;
+  auto refined = Refine(std::move(lonely), options);
+  ASSERT_TRUE(refined.ok());
+  EXPECT_FALSE(refined->stats.target_reached);
+  EXPECT_FALSE(refined->stats.shortfall.empty());
+  EXPECT_EQ(refined->stats.output_points, refined->points.size());
+}
+
+}  // namespace
+}  // namespace pcm
