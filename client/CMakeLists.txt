@@ -9,10 +9,11 @@ add_library(pcm_render_options STATIC render_options.cc)
 target_include_directories(pcm_render_options PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(pcm_render_options PUBLIC pcm_render)
 
-add_library(pcm_client_lib STATIC commands.cc progress_bar.cc summary.cc)
+add_library(pcm_client_lib STATIC cloud_commands.cc commands.cc progress_bar.cc refine_summary.cc
+            summary.cc)
 target_include_directories(pcm_client_lib PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(pcm_client_lib PUBLIC pcm_pipeline pcm_sampling pcm_io CLI11::CLI11
-                      nlohmann_json::nlohmann_json spdlog::spdlog)
+target_link_libraries(pcm_client_lib PUBLIC pcm_pipeline pcm_sampling pcm_io pcm_compare_summary
+                      pcm_render_options CLI11::CLI11 nlohmann_json::nlohmann_json spdlog::spdlog)
 
 add_executable(pcm main.cc)
 target_link_libraries(pcm PRIVATE pcm_client_lib)

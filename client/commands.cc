@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include "client/cloud_commands.h"
 #include "client/progress_bar.h"
 #include "client/summary.h"
 #include "core/geometry/box.h"
@@ -25,6 +26,7 @@ struct Commands::SimplifyArgs {
   bool no_plane_fit = false;
   int threads = 0;
   bool json = false;
+  bool report = false;  // --report: compare the compact cloud with its input afterwards
 };
 
 struct Commands::SampleArgs {
@@ -75,6 +77,8 @@ void AddSimplifyFlags(CLI::App& cmd, auto& a) {
   cmd.add_flag("--no-plane-fit", a.no_plane_fit, "Classify by Table 6 thresholds alone");
   cmd.add_option("--threads", a.threads, "Worker threads (0 = all cores)")->capture_default_str();
   cmd.add_flag("--json", a.json, "Print the summary as JSON on stdout");
+  cmd.add_flag("--report", a.report,
+               "Then compare the compact cloud with the input (as pcm compare does)");
 }
 
 }  // namespace
@@ -95,6 +99,7 @@ Commands::Commands(CLI::App& app)
   info_ = app.add_subcommand("info", "Format, point count, attributes and bounding box of a cloud");
   info_->add_option("file", info_args_->file, "Cloud: PLY, XYZ or OFF")->required();
   info_->add_flag("--json", info_args_->json, "Print as JSON");
+  cloud_commands_ = std::make_shared<CloudCommands>(app);
   app.require_subcommand(1);
 }
 
@@ -122,6 +127,15 @@ int RunSimplify(auto& a) {
               << SummaryText(*summary);
   }
   if (!summary->stats.target_reached) spdlog::warn("{}", summary->stats.shortfall);
+  if (a.report) {
+    auto input = ReadCloud(a.input);
+    if (!input.ok()) return Fail(input.status());
+    auto compact = ReadCloud(a.output);
+    if (!compact.ok()) return Fail(compact.status());
+    CompareOptions compare;
+    compare.mode = CompareMode::kCompact;
+    return PrintComparison(*input, *compact, nullptr, compare, a.json, a.threads);
+  }
   return 0;
 }
 
@@ -195,6 +209,7 @@ int Commands::RunSelected() {
   if (simplify_->parsed()) return RunSimplify(*simplify_args_);
   if (sample_->parsed()) return RunSample(*sample_args_);
   if (info_->parsed()) return RunInfo(*info_args_);
+  if (cloud_commands_->selected()) return cloud_commands_->Run();
   return 1;
 }
 

@@ -5,9 +5,6 @@
 #include <fmt/format.h>
 
 namespace pcm::client {
-namespace {
-
-// 1234567 -> "1,234,567"
 std::string Grouped(uint64_t v) {
   std::string digits = std::to_string(v), out;
   for (size_t i = 0; i < digits.size(); ++i) {
@@ -16,6 +13,8 @@ std::string Grouped(uint64_t v) {
   }
   return out;
 }
+
+namespace {
 
 double PointsPerSecond(const SimplifyJobSummary& s) {
   return s.seconds_total > 0 ? s.stats.input_points / s.seconds_total : 0;

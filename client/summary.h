@@ -9,6 +9,9 @@
 
 namespace pcm::client {
 
+// 1234567 -> "1,234,567"
+std::string Grouped(uint64_t v);
+
 nlohmann::json SummaryJson(const SimplifyJobSummary& summary);
 std::string SummaryText(const SimplifyJobSummary& summary);
 

@@ -1,0 +1,213 @@
+#include "client/cloud_commands.h"
+
+#include <iostream>
+#include <vector>
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+#include <tbb/task_arena.h>
+
+#include "client/compare_summary.h"
+#include "client/progress_bar.h"
+#include "client/refine_summary.h"
+#include "client/render_options.h"
+#include "core/io/mesh_file.h"
+#include "core/io/point_file.h"
+#include "core/pipeline/refine_job.h"
+#include "core/render/png.h"
+#include "core/render/render.h"
+
+namespace pcm::client {
+
+struct CloudCommands::RefineArgs {
+  std::string input, output;
+  double factor = 0;
+  uint64_t target_points = 0;
+  double rate = 0;
+  RefineOptions options;
+  int threads = 0;
+  bool json = false;
+};
+
+struct CloudCommands::CompareArgs {
+  std::string original, test, mesh;
+  std::string mode = "auto";
+  int threads = 0;
+  bool json = false;
+};
+
+struct CloudCommands::RenderArgs {
+  std::vector<std::string> files;  // the clouds, then the PNG
+  RenderFlags flags;
+};
+
+namespace {
+
+int Fail(const Status& status) {
+  spdlog::error("{}", status.ToString());
+  return 1;
+}
+
+Result<CompareMode> ParseMode(const std::string& mode) {
+  if (mode == "auto") return CompareMode::kAuto;
+  if (mode == "compact") return CompareMode::kCompact;
+  if (mode == "refined") return CompareMode::kRefined;
+  return InvalidArgumentError("--mode '" + mode + "': expected one of auto, compact, refined");
+}
+
+int RunRefine(auto& a) {
+  RefineOptions options = a.options;
+  if (a.factor > 0) options.factor = a.factor;
+  if (a.target_points > 0) options.target_points = a.target_points;
+  if (a.rate > 0) options.rate = a.rate;
+  auto source = OpenPointFile(a.input);
+  if (!source.ok()) return Fail(source.status());
+  ProgressBar bar(!a.json);
+  JobContext context;
+  context.threads = a.threads;
+  context.on_progress = [&](const Progress& p) { bar.Update(p); };
+  const std::string output = a.output;
+  SinkFactory open_sink = [&](const std::vector<std::string>& comments) {
+    return OpenPlyWriter(output, PlyWriteOptions{{.normals = true, .features = true}, comments});
+  };
+  auto summary = RunRefineJob(**source, open_sink, options, context);
+  if (!summary.ok()) return Fail(summary.status().WithContext(a.input));
+  if (a.json) {
+    std::cout << RefineJson(*summary).dump(2) << "\n";
+  } else {
+    std::cout << fmt::format("pcm refine: {} -> {}\n", a.input, a.output) << RefineText(*summary);
+  }
+  if (!summary->stats.target_reached) spdlog::warn("{}", summary->stats.shortfall);
+  return 0;
+}
+
+int RunCompare(const auto& a) {
+  auto mode = ParseMode(a.mode);
+  if (!mode.ok()) return Fail(mode.status());
+  auto original = ReadCloud(a.original);
+  if (!original.ok()) return Fail(original.status());
+  auto test = ReadCloud(a.test);
+  if (!test.ok()) return Fail(test.status());
+  std::optional<TriangleMesh> mesh;
+  if (!a.mesh.empty()) {
+    auto read = ReadMesh(a.mesh);
+    if (!read.ok()) return Fail(read.status());
+    mesh = std::move(*read);
+  }
+  CompareOptions options;
+  options.mode = *mode;
+  if (!a.json) std::cout << fmt::format("pcm compare: {} against {}\n", a.test, a.original);
+  return PrintComparison(*original, *test, mesh ? &*mesh : nullptr, options, a.json, a.threads);
+}
+
+int RunRender(const auto& a) {
+  auto options = MakeRenderOptions(a.flags);
+  if (!options.ok()) return Fail(options.status());
+  const std::string& png = a.files.back();
+  std::vector<PointBatch> clouds;
+  std::vector<std::string> captions;
+  for (size_t i = 0; i + 1 < a.files.size(); ++i) {
+    auto cloud = ReadCloud(a.files[i]);
+    if (!cloud.ok()) return Fail(cloud.status());
+    captions.push_back(CaptionFor(a.files[i], cloud->size()));
+    clouds.push_back(std::move(*cloud));
+  }
+  std::vector<const PointBatch*> panels;
+  for (const PointBatch& c : clouds) panels.push_back(&c);
+  auto image = RenderClouds(panels, captions, *options);
+  if (!image.ok()) return Fail(image.status());
+  if (Status s = WritePng(*image, png); !s.ok()) return Fail(s);
+  std::cout << fmt::format("pcm render: {} cloud{} -> {} ({}x{})\n", clouds.size(),
+                           clouds.size() == 1 ? "" : "s", png, image->width(), image->height());
+  return 0;
+}
+
+}  // namespace
+
+Result<PointBatch> ReadCloud(const std::string& path) {
+  PCM_ASSIGN_OR_RETURN(std::unique_ptr<PointSource> source, OpenPointFile(path));
+  PointBatch cloud(source->info().attributes);
+  if (source->info().point_count) cloud.Reserve(*source->info().point_count);
+  while (true) {
+    PCM_ASSIGN_OR_RETURN(PointBatch chunk, source->Next());
+    if (chunk.empty()) break;
+    cloud.AppendAll(chunk);
+  }
+  return cloud;
+}
+
+int PrintComparison(const PointBatch& original, const PointBatch& test, const TriangleMesh* mesh,
+                    const CompareOptions& options, bool json, int threads) {
+  tbb::task_arena arena(threads > 0 ? threads : tbb::task_arena::automatic);
+  auto report = arena.execute([&] { return Compare(original, test, mesh, options); });
+  if (!report.ok()) return Fail(report.status());
+  if (json) {
+    std::cout << CompareJson(*report).dump(2) << "\n";
+  } else {
+    std::cout << CompareText(*report);
+  }
+  return 0;
+}
+
+CloudCommands::CloudCommands(CLI::App& app)
+    : refine_args_(std::make_shared<RefineArgs>()),
+      compare_args_(std::make_shared<CompareArgs>()),
+      render_args_(std::make_shared<RenderArgs>()) {
+  RefineArgs& r = *refine_args_;
+  refine_ = app.add_subcommand("refine", "Make a compact cloud dense again (Loop subdivision)");
+  refine_->add_option("input", r.input, "Compact cloud with normals (as pcm simplify writes)")
+      ->required();
+  refine_->add_option("output", r.output, "Dense cloud to write (binary PLY)")->required();
+  auto* factor = refine_->add_option("--factor", r.factor, "Output = factor × input points");
+  auto* target = refine_->add_option("--target-points", r.target_points, "Number of output points");
+  auto* rate = refine_->add_option("--rate", r.rate,
+                                   "Output = rate × the original count the compact file records");
+  factor->excludes(target)->excludes(rate);
+  target->excludes(rate);
+  refine_
+      ->add_option("--leaf-capacity", r.options.leaf_capacity,
+                   "Octree leaves gathering each fan's candidates hold at most this many")
+      ->capture_default_str();
+  refine_->add_option("--threads", r.threads, "Worker threads (0 = all cores)")
+      ->capture_default_str();
+  refine_->add_flag("--json", r.json, "Print the summary as JSON on stdout");
+
+  CompareArgs& c = *compare_args_;
+  compare_ = app.add_subcommand(
+      "compare", "How far a compact or refined cloud is from the original: distances, reports");
+  compare_->add_option("original", c.original, "The original, dense cloud")->required();
+  compare_->add_option("test", c.test, "The compact or refined cloud")->required();
+  compare_->add_option("--mesh", c.mesh, "Also measure TEST's distances to this mesh's surface");
+  compare_
+      ->add_option("--mode", c.mode,
+                   "auto (by point counts), compact or refined: which report to add")
+      ->capture_default_str();
+  compare_->add_option("--threads", c.threads, "Worker threads (0 = all cores)")
+      ->capture_default_str();
+  compare_->add_flag("--json", c.json, "Print the report as JSON on stdout");
+
+  RenderArgs& v = *render_args_;
+  render_ = app.add_subcommand(
+      "render", "Draw clouds to a PNG; several inputs are drawn side by side, with captions");
+  render_->add_option("files", v.files, "IN [IN ...] OUT.png")->required()->expected(2, -1);
+  render_->add_option("--color", v.flags.color, "feature, normal or height")->capture_default_str();
+  render_->add_option("--size", v.flags.size, "WxH of each panel, in pixels")
+      ->capture_default_str();
+  render_->add_option("--view", v.flags.view, "front, side, top or iso")->capture_default_str();
+  render_->add_option("--up", v.flags.up, "The model's up axis: z or y")->capture_default_str();
+  render_->add_option("--threads", v.flags.threads, "Worker threads (0 = all cores)")
+      ->capture_default_str();
+}
+
+bool CloudCommands::selected() const {
+  return refine_->parsed() || compare_->parsed() || render_->parsed();
+}
+
+int CloudCommands::Run() {
+  if (refine_->parsed()) return RunRefine(*refine_args_);
+  if (compare_->parsed()) return RunCompare(*compare_args_);
+  if (render_->parsed()) return RunRender(*render_args_);
+  return 1;
+}
+
+}  // namespace pcm::client
