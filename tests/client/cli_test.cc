@@ -1,5 +1,7 @@
 // The `pcm` executable as a user runs it: exit codes, summaries, files.
+#include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -73,6 +75,68 @@ TEST(CliTest, ErrorsNameTheProblemAndExitNonZero) {
   CommandRun rate = Pcm("simplify " + bad + " " + dir.File("out.ply") + " --rate 2");
   EXPECT_EQ(rate.exit_code, 1);
   EXPECT_NE(rate.out.find("rate 2"), std::string::npos) << rate.out;
+}
+
+TEST(CliTest, RefineCompareRenderRoundTrip) {
+  testing::ScratchDir dir;
+  const std::string dense = dir.File("fandisk.ply"), compact = dir.File("fandisk-10.ply");
+  const std::string refined = dir.File("fandisk-100.ply"), png = dir.File("trio.png");
+  ASSERT_EQ(Pcm("sample " + testing::DataPath("fandisk.off") + " " + dense + " --points 200000")
+                .exit_code,
+            0);
+  CommandRun report = Pcm("simplify " + dense + " " + compact + " --rate 0.1 --report");
+  ASSERT_EQ(report.exit_code, 0) << report.out;
+  EXPECT_NE(report.out.find("compact vs original"), std::string::npos) << report.out;
+
+  // --rate 1: back to the original count, which the compact file's header records.
+  CommandRun refine = Pcm("refine " + compact + " " + refined + " --rate 1 --json");
+  ASSERT_EQ(refine.exit_code, 0) << refine.out;
+  const auto summary = nlohmann::json::parse(refine.out);
+  EXPECT_EQ(summary["input_points"], 20000);
+  EXPECT_EQ(summary["output_points"], 200000);
+  EXPECT_LT(std::abs(summary["extent_change"].get<double>()), 0.005);
+  auto info = ReadPointFile(refined);
+  ASSERT_TRUE(info.ok());
+  EXPECT_EQ(info->size(), 200000u);
+  EXPECT_TRUE(info->attributes().normals && info->attributes().features);
+
+  CommandRun compare = Pcm("compare " + dense + " " + refined + " --mesh " +
+                           testing::DataPath("fandisk.off") + " --json");
+  ASSERT_EQ(compare.exit_code, 0) << compare.out;
+  const auto metrics = nlohmann::json::parse(compare.out);
+  EXPECT_EQ(metrics["mode"], "refined") << compare.out.substr(0, 400);
+
+  CommandRun render = Pcm("render " + dense + " " + compact + " " + refined + " " + png +
+                          " --size 200x150 --view front");
+  ASSERT_EQ(render.exit_code, 0) << render.out;
+  EXPECT_NE(render.out.find("600x150"), std::string::npos) << render.out;
+  EXPECT_TRUE(std::filesystem::exists(png));
+}
+
+TEST(CliTest, RefineAndCompareRefuseWhatTheyCannotDo) {
+  testing::ScratchDir dir;
+  const std::string bare = dir.File("bare.xyz");
+  testing::WriteFile(bare, "0 0 0\n1 0 0\n0 1 0\n1 1 0\n");
+  CommandRun no_normals = Pcm("refine " + bare + " " + dir.File("out.ply") + " --factor 4");
+  EXPECT_EQ(no_normals.exit_code, 1);
+  EXPECT_NE(no_normals.out.find("no normals"), std::string::npos) << no_normals.out;
+  EXPECT_FALSE(std::filesystem::exists(dir.File("out.ply")));
+
+  const std::string with_normals = dir.File("n.xyz");
+  testing::WriteFile(with_normals, "0 0 0 0 0 1\n1 0 0 0 0 1\n0 1 0 0 0 1\n1 1 0 0 0 1\n");
+  CommandRun below =
+      Pcm("refine " + with_normals + " " + dir.File("out.ply") + " --target-points 2");
+  EXPECT_EQ(below.exit_code, 1);
+  EXPECT_NE(below.out.find("below the input"), std::string::npos) << below.out;
+  CommandRun no_count = Pcm("refine " + with_normals + " " + dir.File("out.ply") + " --rate 1");
+  EXPECT_EQ(no_count.exit_code, 1);
+  EXPECT_NE(no_count.out.find("original point count"), std::string::npos) << no_count.out;
+
+  const std::string far = dir.File("far.xyz");
+  testing::WriteFile(far, "100 100 100\n101 100 100\n100 101 100\n");
+  CommandRun apart = Pcm("compare " + with_normals + " " + far);
+  EXPECT_EQ(apart.exit_code, 1);
+  EXPECT_NE(apart.out.find("INVALID_ARGUMENT"), std::string::npos) << apart.out;
 }
 
 }  // namespace
