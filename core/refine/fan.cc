@@ -26,49 +26,60 @@ Fan FanBuilder::Build(uint32_t centre, std::span<const Vec3f> positions,
                       std::span<const uint32_t> candidates) {
   const Vec3f c = positions[centre];
   const Vec3f n = normals[centre];
-  near_.clear();
-  any_side_.clear();
-  for (uint32_t q : candidates) {
-    const float d2 = (positions[q] - c).squaredNorm();
-    if (q == centre || !(d2 > 0)) continue;
-    const float dot = normals[q].dot(n);
-    any_side_.push_back({d2, q, 0, dot});
-    const bool flat_pair = features[centre] == Feature::kFlat && features[q] == Feature::kFlat;
-    const double min_dot = flat_pair ? options_.min_flat_normal_dot : options_.min_normal_dot;
-    if (dot > min_dot) near_.push_back({d2, q});
-  }
+  // The nearest candidates on any side, nearest first: insertion into a short sorted list, which
+  // most candidates leave after one comparison with its last entry.
   auto closer = [](const Near& a, const Near& b) {
     return a.distance2 < b.distance2 || (a.distance2 == b.distance2 && a.index < b.index);
   };
+  const size_t wanted = static_cast<size_t>(std::max(1, options_.nearest));
+  near_.clear();
+  for (uint32_t q : candidates) {
+    const float d2 = (positions[q] - c).squaredNorm();
+    if (q == centre || !(d2 > 0)) continue;
+    const Near candidate{d2, q, 0, 0};
+    if (near_.size() == wanted && !closer(candidate, near_.back())) continue;
+    if (near_.size() < wanted) near_.push_back(candidate);
+    size_t at = near_.size() - 1;
+    for (; at > 0 && closer(candidate, near_[at - 1]); --at) near_[at] = near_[at - 1];
+    near_[at] = candidate;
+  }
+  const size_t considered = near_.size();
+  for (Near& k : near_) k.facing = normals[k.index].dot(n);
+
   // A point whose nearest neighbours nearly all face the other way is the one wrongly oriented
   // (the other side of a thin part shows as about half of them): it gets no fan.
-  const size_t around = std::min<size_t>(any_side_.size(), kOrientationVoters);
-  std::partial_sort(any_side_.begin(), any_side_.begin() + around, any_side_.end(), closer);
+  const size_t voters = std::min(considered, kOrientationVoters);
   size_t facing_away = 0;
-  for (size_t k = 0; k < around; ++k) facing_away += any_side_[k].facing < 0;
-  if (around >= 4 && facing_away * 8 >= around * 7) return Fan{};
+  for (size_t k = 0; k < voters; ++k) facing_away += near_[k].facing < 0;
+  if (voters >= 4 && facing_away * 8 >= voters * 7) return Fan{};
 
-  const size_t considered = std::min<size_t>(near_.size(), options_.nearest);
-  std::partial_sort(near_.begin(), near_.begin() + considered, near_.end(), closer);
-  kept_.clear();
   // Spokes longer than a few times the distance to the nearest point (on either side, so that a
   // point without neighbours of its own orientation gets none) would bridge a hole or a gap.
-  const double max_distance2 =
-      around > 0 ? any_side_[0].distance2 * options_.max_spoke_ratio * options_.max_spoke_ratio : 0;
+  kept_.clear();
+  const float max_distance2 =
+      considered > 0
+          ? near_[0].distance2 * float(options_.max_spoke_ratio * options_.max_spoke_ratio)
+          : 0;
+  const bool flat_centre = features[centre] == Feature::kFlat;
   for (size_t k = 0; k < considered; ++k) {
-    if (near_[k].distance2 > max_distance2) break;
-    const Vec3f q = positions[near_[k].index];
+    const Near& candidate = near_[k];
+    if (candidate.distance2 > max_distance2) break;
+    const bool flat_pair = flat_centre && features[candidate.index] == Feature::kFlat;
+    const double min_dot = flat_pair ? options_.min_flat_normal_dot : options_.min_normal_dot;
+    if (!(candidate.facing > min_dot)) continue;
+    const Vec3f q = positions[candidate.index];
     bool shadowed = false;
     for (const Near& r : kept_) {
       const Vec3f rc = c - positions[r.index], rq = q - positions[r.index];
       // cos(angle c r q) < -0.4: the angle exceeds 114° (the second ring of a regular lattice
       // sits at exactly 120°).
-      if (rc.dot(rq) < -0.4f * std::sqrt(rc.squaredNorm() * rq.squaredNorm())) {
+      const float dot = rc.dot(rq);
+      if (dot < 0 && dot * dot > 0.16f * rc.squaredNorm() * rq.squaredNorm()) {
         shadowed = true;
         break;
       }
     }
-    if (!shadowed) kept_.push_back(near_[k]);
+    if (!shadowed) kept_.push_back(candidate);
   }
 
   Vec3f t1, t2;

@@ -68,7 +68,6 @@ class FanBuilder {
   FanOptions options_;
   std::vector<Near> near_;
   std::vector<Near> kept_;
-  std::vector<Near> any_side_;
 };
 
 }  // namespace pcm

@@ -30,7 +30,8 @@ LocalSurface LocalSurface::Fit(const Vec3d& origin, const Vec3d& normal,
   for (const Vec3d& p : points) {
     const Vec3d d = (p - origin) * scale;
     const double x = d.dot(s.t1_), y = d.dot(s.t2_), z = d.dot(normal);
-    const double w = std::exp(-d.squaredNorm());
+    const double r2 = d.squaredNorm();
+    const double w = 1.0 / ((1.0 + r2) * (1.0 + r2));  // falls off like a Gaussian, cheaper
     Eigen::Matrix<double, 6, 1> row;
     if (terms == 6) {
       row << x * x, x * y, y * y, x, y, 1;
@@ -40,12 +41,20 @@ LocalSurface LocalSurface::Fit(const Vec3d& origin, const Vec3d& normal,
     normal_matrix += w * row * row.transpose();
     rhs += w * z * row;
   }
-  const auto block = normal_matrix.topLeftCorner(terms, terms);
-  const double ridge = 1e-9 * std::max(block.trace(), 1e-300);
-  const Eigen::MatrixXd regular = block + ridge * Eigen::MatrixXd::Identity(terms, terms);
-  const Eigen::LDLT<Eigen::MatrixXd> solver(regular);
-  if (solver.info() != Eigen::Success || !solver.isPositive()) return s;
-  const Eigen::VectorXd x = solver.solve(rhs.head(terms));
+  Eigen::Matrix<double, 6, 1> x = Eigen::Matrix<double, 6, 1>::Zero();
+  if (terms == 6) {
+    const Eigen::LDLT<Eigen::Matrix<double, 6, 6>> solver(
+        normal_matrix +
+        1e-9 * std::max(normal_matrix.trace(), 1e-300) * Eigen::Matrix<double, 6, 6>::Identity());
+    if (solver.info() != Eigen::Success || !solver.isPositive()) return s;
+    x = solver.solve(rhs);
+  } else {
+    const Eigen::Matrix3d block = normal_matrix.topLeftCorner<3, 3>();
+    const Eigen::LDLT<Eigen::Matrix3d> solver(block + 1e-9 * std::max(block.trace(), 1e-300) *
+                                                          Eigen::Matrix3d::Identity());
+    if (solver.info() != Eigen::Success || !solver.isPositive()) return s;
+    x.head<3>() = solver.solve(rhs.head<3>());
+  }
   if (!x.allFinite()) return s;
   // Back to unscaled units: h = z / scale, coordinates x / scale.
   if (terms == 6) {

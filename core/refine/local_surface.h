@@ -9,8 +9,8 @@
 namespace pcm {
 
 // A height field over a point's tangent plane, h(x, y) = a x² + b xy + c y² + d x + e y + f in
-// the frame (origin; t1, t2, normal), fitted by weighted least squares (Gaussian weights on the
-// distance to the origin).
+// the frame (origin; t1, t2, normal), fitted by weighted least squares (weights 1 / (1 + r²)²,
+// r the distance to the origin in units of the points' RMS distance).
 class LocalSurface {
  public:
   LocalSurface() = default;

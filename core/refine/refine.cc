@@ -1,6 +1,7 @@
 #include "core/refine/refine.h"
 
 #include <algorithm>
+#include <cassert>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -239,15 +240,19 @@ class SpokeMaker {
     if (base == cached_base_) return cached_surface_;
     const Vec3f origin = cloud_.positions[base];
     const Vec3f normal = cloud_.normals[base];
+    // The nearest, by insertion into a short sorted list (most candidates are rejected at once).
     near_.clear();
     for (uint32_t q : candidates) {
       if (cloud_.normals[q].dot(normal) < kSameSurfaceDot) continue;
-      near_.emplace_back((cloud_.positions[q] - origin).squaredNorm(), q);
+      const std::pair<float, uint32_t> candidate((cloud_.positions[q] - origin).squaredNorm(), q);
+      if (near_.size() == kSurfacePoints && !(candidate < near_.back())) continue;
+      if (near_.size() < kSurfacePoints) near_.push_back(candidate);
+      size_t at = near_.size() - 1;
+      for (; at > 0 && candidate < near_[at - 1]; --at) near_[at] = near_[at - 1];
+      near_[at] = candidate;
     }
-    const size_t keep = std::min<size_t>(near_.size(), kSurfacePoints);
-    std::partial_sort(near_.begin(), near_.begin() + keep, near_.end());
     fit_points_.clear();
-    for (size_t k = 0; k < keep; ++k) fit_points_.push_back(cloud_.At(near_[k].second));
+    for (const auto& [distance2, q] : near_) fit_points_.push_back(cloud_.At(q));
     cached_surface_ = LocalSurface::Fit(origin.cast<double>(), normal.cast<double>(), fit_points_);
     cached_base_ = base;
     return cached_surface_;
@@ -342,11 +347,12 @@ Status RefineRoundOnce(PointBatch& cloud, int round, double& leaf_side, uint64_t
 
   // Pass 2: the spokes, numbered in point order; their lengths when only some are kept.
   std::vector<uint64_t> first_spoke(cloud.size() + 1, 0);
-  for (uint32_t c = 0; c < cloud.size(); ++c) {
+  tbb::parallel_for(uint32_t{0}, static_cast<uint32_t>(cloud.size()), [&](uint32_t c) {
     uint32_t spokes = 0;
     for (int k = 0; k < fans[c].size; ++k) spokes += MakesSpoke(c, fans[c].ring[k], fans);
-    first_spoke[c + 1] = first_spoke[c] + spokes;
-  }
+    first_spoke[c + 1] = spokes;
+  });
+  for (size_t c = 0; c < cloud.size(); ++c) first_spoke[c + 1] += first_spoke[c];
   const uint64_t spokes = first_spoke.back();
   std::vector<uint8_t> keep;
   if (spokes > needed) {
@@ -362,15 +368,22 @@ Status RefineRoundOnce(PointBatch& cloud, int round, double& leaf_side, uint64_t
   }
   const uint64_t added = spokes > needed ? needed : spokes;
 
-  // Pass 3: the new points, each written at its place in spoke order.
+  // Pass 3: the new points, each written at its place in spoke order. The cloud's capacity was
+  // reserved for the target, so growing it leaves `view` valid.
   std::vector<uint64_t> slot;  // where each kept spoke's point goes, when only some are kept
   if (!keep.empty()) {
     slot.resize(spokes);
     uint64_t at = 0;
     for (uint64_t e = 0; e < spokes; ++e) slot[e] = keep[e] ? at++ : 0;
   }
-  std::vector<NewPoint> made(added);
-  ForLeafChunks(leaves.size(), [&](size_t, size_t begin, size_t end) {
+  const size_t before = cloud.size();
+  cloud.Resize(before + added);
+  assert(cloud.positions().data() == view.positions.data());
+  const auto positions = cloud.positions().subspan(before);
+  const auto normals = cloud.normals().subspan(before);
+  const auto features = cloud.features().subspan(before);
+  std::vector<double> moved((leaves.size() + kChunkLeaves - 1) / kChunkLeaves, 0.0);
+  ForLeafChunks(leaves.size(), [&](size_t chunk, size_t begin, size_t end) {
     Scratch& s = scratches.local();
     SpokeMaker maker(view, fans);
     for (size_t i = begin; i < end; ++i) {
@@ -382,23 +395,20 @@ Status RefineRoundOnce(PointBatch& cloud, int round, double& leaf_side, uint64_t
           if (!MakesSpoke(c, fans[c].ring[k], fans)) continue;
           const uint64_t spoke = e++;
           if (!keep.empty() && !keep[spoke]) continue;
-          made[keep.empty() ? spoke : slot[spoke]] = maker.Make(c, k, s.candidates);
+          const NewPoint made = maker.Make(c, k, s.candidates);
+          const uint64_t at = keep.empty() ? spoke : slot[spoke];
+          positions[at] = made.position;
+          normals[at] = made.normal;
+          features[at] = made.feature;
+          moved[chunk] += made.moved;
         }
       }
     }
   });
   if (context.IsCancelled()) return CancelledError("refine cancelled while adding points");
-
-  stats.rounds.push_back({cloud.size(), spokes, added});
-  const size_t before = cloud.size();
-  cloud.Resize(before + added);
-  for (uint64_t k = 0; k < added; ++k) {
-    cloud.positions()[before + k] = made[k].position;
-    cloud.normals()[before + k] = made[k].normal;
-    cloud.features()[before + k] = made[k].feature;
-    ++stats.added_by_feature[static_cast<int>(made[k].feature)];
-    moved_sum += made[k].moved;
-  }
+  stats.rounds.push_back({before, spokes, added});
+  for (const Feature f : features) ++stats.added_by_feature[static_cast<int>(f)];
+  for (const double m : moved) moved_sum += m;
   return Status::Ok();
 }
 
@@ -477,6 +487,7 @@ Result<RefineResult> Refine(PointBatch cloud, const RefineOptions& options,
     }
   }
 
+  cloud.Reserve(target);  // rounds grow the cloud in place (RefineRoundOnce)
   RefineResult result;
   RefineStats& stats = result.stats;
   stats.input_points = cloud.size();

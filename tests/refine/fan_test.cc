@@ -90,7 +90,7 @@ TEST(FanTest, LocalSurfaceFitsAQuadricExactly) {
   const LocalSurface s = LocalSurface::Fit(Vec3d::Zero(), Vec3d::UnitZ(), points);
   const Vec3d q(0.03, -0.04, 0.5);
   const Vec3d on = s.Project(q);
-  EXPECT_NEAR(on.z(), height(0.03, -0.04), 1e-12);
+  EXPECT_NEAR(on.z(), height(0.03, -0.04), 1e-9);  // up to the fit's tiny ridge term
   EXPECT_NEAR(on.x(), 0.03, 1e-12);
   const Vec3d n = s.NormalAt(on);
   const Vec3d expected =

@@ -5,8 +5,8 @@
 #include <random>
 #include <string>
 
-#include <Eigen/Eigenvalues>
 #include <gtest/gtest.h>
+#include <Eigen/Eigenvalues>
 
 #include "core/compare/cloud_distances.h"
 #include "core/compare/compare.h"
