@@ -32,7 +32,28 @@ find_package(nlohmann_json REQUIRED)
 find_package(PNG REQUIRED)
 find_package(Threads REQUIRED)
 
+# gRPC and Protobuf for proto/ and server/. Debian 12's grpc 1.51 ships gRPCConfig.cmake; other
+# installs may only have pkg-config files, so fall back to those.
+find_package(Protobuf REQUIRED)
+find_package(gRPC CONFIG QUIET)
+if(gRPC_FOUND)
+  set(PCM_GRPC_LIBRARIES gRPC::grpc++)
+  set(PCM_GRPC_REFLECTION_LIBRARIES gRPC::grpc++_reflection)
+  set(PCM_GRPC_CPP_PLUGIN $<TARGET_FILE:gRPC::grpc_cpp_plugin>)
+else()
+  find_package(PkgConfig REQUIRED)
+  pkg_check_modules(GRPCPP REQUIRED IMPORTED_TARGET grpc++)
+  find_library(PCM_GRPCPP_REFLECTION grpc++_reflection REQUIRED)
+  find_program(PCM_GRPC_CPP_PLUGIN_PROGRAM grpc_cpp_plugin REQUIRED)
+  set(PCM_GRPC_LIBRARIES PkgConfig::GRPCPP)
+  set(PCM_GRPC_REFLECTION_LIBRARIES ${PCM_GRPCPP_REFLECTION} PkgConfig::GRPCPP)
+  set(PCM_GRPC_CPP_PLUGIN ${PCM_GRPC_CPP_PLUGIN_PROGRAM})
+endif()
+set(PCM_PROTOC $<TARGET_FILE:protobuf::protoc>)
+
 add_subdirectory(core)
+add_subdirectory(proto)
+add_subdirectory(server)
 add_subdirectory(client)
 
 if(PCM_BUILD_TESTS)

@@ -5,7 +5,8 @@
 
 namespace pcm::client {
 
-class CloudCommands;  // client/cloud_commands.h
+class ServiceCommands;  // client/remote_commands.h
+class CloudCommands;    // client/cloud_commands.h
 
 // Adds the subcommands to `app`; after parsing, RunSelected runs the chosen one and returns the
 // process exit code (0 success, 1 failure with a message on stderr).
@@ -24,7 +25,8 @@ class Commands {
   std::shared_ptr<SimplifyArgs> simplify_args_;
   std::shared_ptr<SampleArgs> sample_args_;
   std::shared_ptr<InfoArgs> info_args_;
-  std::shared_ptr<CloudCommands> cloud_commands_;  // refine, compare, render
+  std::shared_ptr<ServiceCommands> service_commands_;  // serve, health
+  std::shared_ptr<CloudCommands> cloud_commands_;      // refine, compare, render
 };
 
 }  // namespace pcm::client

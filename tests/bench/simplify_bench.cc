@@ -1,6 +1,13 @@
 // Simplify benchmark: samples the bunny at each size, then runs `pcm simplify --rate 0.1` as a
 // user would (binary PLY in, binary PLY out) in a child process, and reports wall time, input
 // points per second, the child's peak resident memory and the achieved rate.
+//
+// Then the same job through the server on loopback: `pcm serve` and `pcm simplify --server` as
+// two child processes. It reports the wall time of each path and their throughput ratio (target:
+// remote >= 0.8 x in process), the time to the first output chunk, the server's peak resident
+// memory, the bytes on the wire per input point (serialized messages both ways), and checks that
+// both outputs are the same bytes.
+#include <signal.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -51,6 +58,94 @@ ChildRun RunChild(const std::vector<std::string>& args, const std::string& stdou
   return run;
 }
 
+// A child started in the background with stdout to a file.
+struct Background {
+  pid_t pid = -1;
+};
+
+Background StartChild(const std::vector<std::string>& args, const std::string& stdout_path) {
+  std::vector<char*> argv;
+  for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  std::fflush(stdout);
+  const pid_t pid = fork();
+  if (pid == 0) {
+    if (!freopen(stdout_path.c_str(), "w", stdout)) _exit(127);
+    execv(argv[0], argv.data());
+    _exit(127);
+  }
+  return {pid};
+}
+
+std::string ReadText(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+// Waits for `pcm serve` to print its address.
+std::string WaitForAddress(const std::string& stdout_path) {
+  const std::string prefix = "pcm serve: listening on ";
+  for (int i = 0; i < 500; ++i) {
+    const std::string text = ReadText(stdout_path);
+    const size_t at = text.find(prefix), end = text.find('\n', at);
+    if (at != std::string::npos && end != std::string::npos) {
+      return text.substr(at + prefix.size(), end - at - prefix.size());
+    }
+    usleep(10'000);
+  }
+  return "";
+}
+
+struct RemoteFigures {
+  bool ok = false;
+  double seconds = 0;
+  double first_chunk = 0;
+  double server_peak_mb = 0;
+  double wire_bytes_per_point = 0;
+  bool identical = false;
+};
+
+// Runs the job through `pcm serve` on loopback; `local_output` is the in-process result.
+RemoteFigures RunRemote(const std::filesystem::path& dir, const std::string& input, uint64_t n,
+                        const std::string& local_output) {
+  RemoteFigures figures;
+  const std::string serve_out = (dir / ("serve-" + std::to_string(n) + ".out")).string();
+  std::filesystem::remove(serve_out);
+  const Background serve = StartChild(
+      {PCM_BINARY, "serve", "--listen", "127.0.0.1:0", "--work-dir", (dir / "work").string()},
+      serve_out);
+  const std::string address = WaitForAddress(serve_out);
+  if (!address.empty()) {
+    const std::string output = (dir / "remote.ply").string();
+    const std::string json = (dir / "remote.json").string();
+    const ChildRun run = RunChild(
+        {PCM_BINARY, "simplify", input, output, "--rate", "0.1", "--json", "--server", address},
+        json);
+    if (run.exit_code == 0) {
+      const auto summary = nlohmann::json::parse(ReadText(json));
+      const auto& remote = summary["remote"];
+      figures.ok = true;
+      figures.seconds = run.seconds;
+      figures.first_chunk = remote["seconds_to_first_chunk"].get<double>();
+      figures.wire_bytes_per_point =
+          (remote["bytes_sent"].get<double>() + remote["bytes_received"].get<double>()) / n;
+      figures.identical = ReadText(output) == ReadText(local_output);
+    } else {
+      std::fprintf(stderr, "pcm simplify --server failed (%d): %s\n", run.exit_code,
+                   ReadText(json).c_str());
+    }
+    std::filesystem::remove(output);
+  }
+  kill(serve.pid, SIGTERM);
+  int status = 0;
+  rusage usage{};
+  wait4(serve.pid, &status, 0, &usage);
+  figures.server_peak_mb = usage.ru_maxrss / 1024.0;
+  return figures;
+}
+
 bool SampleTo(const pcm::TriangleMesh& mesh, uint64_t points, const std::string& path) {
   auto source = pcm::OpenSurfaceSampler(mesh, points, 7);
   auto sink = pcm::OpenPlyWriter(path, pcm::PlyWriteOptions{{.normals = false}, {}});
@@ -89,6 +184,11 @@ int main(int argc, char** argv) {
   std::printf("%12s %9s %14s %11s %12s %9s  %s\n", "points", "wall s", "input pts/s", "peak MB",
               "bytes/point", "rate", "targets (>= 2M pts/s, < 3 x 12 B/point)");
   int failures = 0;
+  struct LocalRun {
+    uint64_t n;
+    double seconds;
+  };
+  std::vector<LocalRun> local_runs;
   for (uint64_t n : sizes) {
     const std::string input = (dir / ("bunny-" + std::to_string(n) + ".ply")).string();
     const std::string output = (dir / "compact.ply").string();
@@ -116,8 +216,27 @@ int main(int argc, char** argv) {
                 peak_mb, bytes_per_point, 100 * summary["achieved_rate"].get<double>(),
                 fast ? "speed ok" : "SPEED BELOW TARGET",
                 small ? "memory ok" : "MEMORY ABOVE TARGET");
+    local_runs.push_back({n, run.seconds});
+    std::filesystem::rename(output, dir / ("local-" + std::to_string(n) + ".ply"));
+  }
+
+  std::printf("\nthe same through `pcm serve` on loopback (`pcm simplify --server`)\n");
+  std::printf("%12s %9s %9s %9s %13s %15s %11s  %s\n", "points", "local s", "remote s", "ratio",
+              "first chunk s", "server peak MB", "wire B/pt", "target (ratio >= 0.8)");
+  for (const LocalRun& local : local_runs) {
+    const std::string input = (dir / ("bunny-" + std::to_string(local.n) + ".ply")).string();
+    const std::string local_output = (dir / ("local-" + std::to_string(local.n) + ".ply")).string();
+    const RemoteFigures remote = RunRemote(dir, input, local.n, local_output);
+    if (!remote.ok) return 1;
+    const double ratio = local.seconds / remote.seconds;  // remote throughput / in-process
+    const bool fast = ratio >= 0.8;
+    failures += !fast + !remote.identical;
+    std::printf("%12lu %9.2f %9.2f %9.2f %13.2f %15.1f %11.2f  %s%s\n", local.n, local.seconds,
+                remote.seconds, ratio, remote.first_chunk, remote.server_peak_mb,
+                remote.wire_bytes_per_point, fast ? "speed ok" : "SPEED BELOW TARGET",
+                remote.identical ? ", output identical" : ", OUTPUT DIFFERS");
     std::filesystem::remove(input);
-    std::filesystem::remove(output);
+    std::filesystem::remove(local_output);
   }
   std::filesystem::remove_all(dir);
   return failures == 0 ? 0 : 2;

@@ -1,0 +1,81 @@
+// The client side of the pcm service: streams a cloud to a server's Simplify and writes the
+// answer through the caller's sink (the same PLY writer as a local run, so the output file is
+// byte-identical), and asks a server's health service.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+
+#include <grpcpp/grpcpp.h>
+
+#include "core/base/job_context.h"
+#include "core/base/status.h"
+#include "core/io/point_stream.h"
+#include "core/pipeline/refine_job.h"
+#include "core/pipeline/simplify_job.h"
+
+namespace pcm::client {
+
+struct RemoteOptions {
+  // A gRPC target: "host:port", or "dns:///name:port" to spread jobs over a headless service's
+  // replicas (round_robin is then the load-balancing policy).
+  std::string server;
+  // PEM file of the CA that signed the server's certificate; empty: plain TCP.
+  std::string tls_ca_file;
+  // Sent as "authorization: Bearer <token>" when not empty.
+  std::string auth_token;
+  // Deadline of the whole call in seconds; 0: none. When it passes, the server stops the job
+  // and the call ends with DEADLINE_EXCEEDED.
+  double timeout_seconds = 0;
+};
+
+// A channel to `options.server` with pcm's message limits, TLS when a CA is given.
+// NOT_FOUND when the CA file cannot be read.
+Result<std::shared_ptr<grpc::Channel>> MakeChannel(const RemoteOptions& options);
+
+// What the transfer cost, measured on the client.
+struct TransferStats {
+  uint64_t bytes_sent = 0;            // serialized request messages (HTTP/2 framing not counted)
+  uint64_t bytes_received = 0;        // serialized response messages
+  double seconds_to_first_chunk = 0;  // from the call's start to the first output chunk
+  double seconds_total = 0;
+};
+
+struct RemoteSimplifyResult {
+  SimplifyJobSummary summary;  // the server's, timings measured there
+  TransferStats transfer;
+};
+
+// Streams every chunk of `source` to the server's Simplify with `options`, opens the output with
+// `open_sink` when the server sends the output header, writes each output chunk, and commits
+// the sink only when the server ends the call with OK. `on_progress` (may be empty) hears the
+// server's progress, on the calling thread. `threads`: the job's threads, 0 = the server's own.
+// Errors: the source's own; the sink's; the server's status with its code and message
+// (UNAUTHENTICATED, which core has no code for, becomes UNKNOWN with the name in the message);
+// UNAVAILABLE when the server cannot be reached.
+Result<RemoteSimplifyResult> RemoteSimplify(const RemoteOptions& remote, PointSource& source,
+                                            const SimplifyOptions& options,
+                                            const SinkFactory& open_sink,
+                                            const std::function<void(const Progress&)>& on_progress,
+                                            int threads = 0);
+
+struct RemoteRefineResult {
+  RefineJobSummary summary;  // the server's, timings measured there
+  TransferStats transfer;
+};
+
+// The same for the server's Refine. Sends the planes the source has (refine needs normals: open
+// the file with read_normals = true).
+Result<RemoteRefineResult> RemoteRefine(const RemoteOptions& remote, PointSource& source,
+                                        const RefineOptions& options, const SinkFactory& open_sink,
+                                        const std::function<void(const Progress&)>& on_progress,
+                                        int threads = 0);
+
+// Asks grpc.health.v1.Health/Check about `service` ("" = the whole server): "SERVING",
+// "NOT_SERVING", ... The call's error when there is no answer (within 5 s unless
+// remote.timeout_seconds says otherwise).
+Result<std::string> CheckHealth(const RemoteOptions& remote, const std::string& service);
+
+}  // namespace pcm::client

@@ -1,0 +1,138 @@
+#include "client/remote_commands.h"
+
+#include <iostream>
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include "client/progress_bar.h"
+#include "client/remote.h"
+#include "client/summary.h"
+#include "core/io/point_file.h"
+#include "server/server.h"
+
+namespace pcm::client {
+namespace {
+
+int Fail(const Status& status) {
+  spdlog::error("{}", status.ToString());
+  return 1;
+}
+
+Result<RemoteOptions> ToRemoteOptions(const RemoteFlags& flags) {
+  RemoteOptions options;
+  options.server = flags.server;
+  options.tls_ca_file = flags.tls_ca_file;
+  options.timeout_seconds = flags.timeout_seconds;
+  if (!flags.auth_token_file.empty()) {
+    PCM_ASSIGN_OR_RETURN(options.auth_token, server::ReadTokenFile(flags.auth_token_file));
+  }
+  return options;
+}
+
+}  // namespace
+
+void AddRemoteFlags(CLI::App& command, RemoteFlags& flags, bool server_required) {
+  auto* server = command.add_option(
+      "--server", flags.server,
+      "Run on this pcm server (host:port, or dns:///name:port for round-robin over replicas)");
+  if (server_required) server->required();
+  command.add_option("--tls-ca", flags.tls_ca_file,
+                     "PEM CA certificate: talk TLS and check the server against it");
+  command.add_option("--auth-token-file", flags.auth_token_file,
+                     "File whose first line is the server's bearer token");
+  command
+      .add_option("--timeout", flags.timeout_seconds, "Deadline of the call in seconds (0: none)")
+      ->capture_default_str();
+}
+
+int RunRemoteSimplify(const std::string& input, const std::string& output,
+                      const SimplifyOptions& options, int threads, bool json,
+                      const RemoteFlags& flags) {
+  auto remote = ToRemoteOptions(flags);
+  if (!remote.ok()) return Fail(remote.status());
+  auto source = OpenPointFile(input, ReadOptions{.read_normals = false});
+  if (!source.ok()) return Fail(source.status());
+  ProgressBar bar(!json);
+  SinkFactory open_sink = [&](const std::vector<std::string>& comments) {
+    return OpenPlyWriter(output, PlyWriteOptions{{.normals = true, .features = true}, comments});
+  };
+  auto result = RemoteSimplify(
+      *remote, **source, options, open_sink, [&](const Progress& p) { bar.Update(p); }, threads);
+  if (!result.ok()) return Fail(result.status().WithContext(input));
+  const SimplifyJobSummary& summary = result->summary;
+  const TransferStats& t = result->transfer;
+  if (json) {
+    nlohmann::json j = SummaryJson(summary);
+    j["remote"] = {{"server", flags.server},
+                   {"bytes_sent", t.bytes_sent},
+                   {"bytes_received", t.bytes_received},
+                   {"seconds_to_first_chunk", t.seconds_to_first_chunk},
+                   {"seconds_total", t.seconds_total}};
+    std::cout << j.dump(2) << "\n";
+  } else {
+    std::cout << fmt::format("pcm simplify: {} -> {} (on {})\n", input, output, flags.server)
+              << SummaryText(summary)
+              << fmt::format("  transfer       {:.2f} s, {:.1f} MB sent, {:.1f} MB received\n",
+                             t.seconds_total, t.bytes_sent / 1e6, t.bytes_received / 1e6);
+  }
+  if (!summary.stats.target_reached) spdlog::warn("{}", summary.stats.shortfall);
+  return 0;
+}
+
+ServiceCommands::ServiceCommands(CLI::App& app) {
+  server::ServiceConfig& c = config_;
+  serve_ = app.add_subcommand("serve", "Run the pcm gRPC server until SIGTERM or SIGINT");
+  serve_->add_option("--listen", c.listen, "Address to listen on (port 0: any free port)")
+      ->envname("PCM_LISTEN")
+      ->capture_default_str();
+  serve_->add_option("--max-jobs", c.max_jobs, "Jobs at once; more get RESOURCE_EXHAUSTED")
+      ->envname("PCM_MAX_JOBS")
+      ->capture_default_str();
+  serve_
+      ->add_option("--max-points-per-job", c.max_points_per_job,
+                   "Points a job may send (0: no limit); more get RESOURCE_EXHAUSTED")
+      ->envname("PCM_MAX_POINTS_PER_JOB")
+      ->capture_default_str();
+  serve_
+      ->add_option("--work-dir", c.work_dir, "Per-job work directories (default: $TMPDIR/pcm-work)")
+      ->envname("PCM_WORK_DIR");
+  serve_->add_option("--tls-cert", c.tls_cert_file, "PEM certificate chain: serve TLS")
+      ->envname("PCM_TLS_CERT");
+  serve_->add_option("--tls-key", c.tls_key_file, "PEM private key of --tls-cert")
+      ->envname("PCM_TLS_KEY");
+  serve_
+      ->add_option("--auth-token-file", c.auth_token_file,
+                   "Require 'authorization: Bearer <first line of this file>' on job calls")
+      ->envname("PCM_AUTH_TOKEN_FILE");
+  serve_
+      ->add_option("--drain-timeout", c.drain_timeout_seconds,
+                   "Seconds running jobs get to finish after SIGTERM/SIGINT")
+      ->envname("PCM_DRAIN_TIMEOUT")
+      ->capture_default_str();
+  serve_->add_option("--threads", c.threads, "Worker threads per job (0 = all cores)")
+      ->envname("PCM_THREADS")
+      ->capture_default_str();
+
+  health_ = app.add_subcommand("health", "Ask a pcm server's health service; exit 0 if SERVING");
+  AddRemoteFlags(*health_, health_flags_, /*server_required=*/true);
+  health_->add_option("--service", health_service_,
+                      "Service to ask about (default: the whole server)");
+}
+
+bool ServiceCommands::selected() const { return serve_->parsed() || health_->parsed(); }
+
+int ServiceCommands::Run() {
+  if (serve_->parsed()) {
+    const Status status = server::Serve(config_);
+    return status.ok() ? 0 : Fail(status);
+  }
+  auto remote = ToRemoteOptions(health_flags_);
+  if (!remote.ok()) return Fail(remote.status());
+  auto health = CheckHealth(*remote, health_service_);
+  if (!health.ok()) return Fail(health.status());
+  std::cout << *health << "\n";
+  return *health == "SERVING" ? 0 : 1;
+}
+
+}  // namespace pcm::client

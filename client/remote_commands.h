@@ -1,0 +1,46 @@
+// The CLI's service side: `pcm serve`, `pcm health`, and `pcm simplify --server ADDR`.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "core/simplify/simplify.h"
+#include "server/service_config.h"
+
+namespace pcm::client {
+
+// --server, --tls-ca, --auth-token-file and --timeout, shared by the remote-capable commands.
+struct RemoteFlags {
+  std::string server;
+  std::string tls_ca_file;
+  std::string auth_token_file;
+  double timeout_seconds = 0;
+};
+void AddRemoteFlags(CLI::App& command, RemoteFlags& flags, bool server_required);
+
+// `pcm simplify IN OUT --server ADDR`: streams IN to the server and writes OUT with the same
+// writer as the local run; prints the same summary (JSON adds a "remote" object with the
+// transfer figures). Returns the exit code.
+int RunRemoteSimplify(const std::string& input, const std::string& output,
+                      const SimplifyOptions& options, int threads, bool json,
+                      const RemoteFlags& flags);
+
+// Registers `serve` and `health` on the app.
+class ServiceCommands {
+ public:
+  explicit ServiceCommands(CLI::App& app);
+  // True when `serve` or `health` was parsed; Run() then gives the exit code.
+  bool selected() const;
+  int Run();
+
+ private:
+  CLI::App* serve_ = nullptr;
+  CLI::App* health_ = nullptr;
+  server::ServiceConfig config_;
+  RemoteFlags health_flags_;
+  std::string health_service_;
+};
+
+}  // namespace pcm::client

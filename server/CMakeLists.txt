@@ -1,0 +1,11 @@
+# server/: the gRPC service, a thin adapter from streams to core jobs.
+# pcm_wire: proto <-> core conversions, shared with the remote client.
+add_library(pcm_wire STATIC wire.cc)
+target_include_directories(pcm_wire PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(pcm_wire PUBLIC pcm_proto pcm_pipeline fmt::fmt)
+
+add_library(pcm_server STATIC job_reactor.cc job_slots.cc server.cc service.cc service_config.cc
+                              stream_source.cc work_dir.cc)
+target_include_directories(pcm_server PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(pcm_server PUBLIC pcm_wire pcm_pipeline ${PCM_GRPC_REFLECTION_LIBRARIES}
+                                        ${PCM_GRPC_LIBRARIES} spdlog::spdlog Threads::Threads)

@@ -1,0 +1,367 @@
+#include "server/job_reactor.h"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <deque>
+#include <filesystem>
+#include <mutex>
+#include <thread>
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include "core/pipeline/refine_job.h"
+#include "core/pipeline/simplify_job.h"
+#include "server/stream_source.h"
+#include "server/wire.h"
+
+namespace pcm::server {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// Declared counts above this are not used to reserve memory up front (a header cannot make the
+// server allocate what the stream never sends); the limit check still uses the full count.
+constexpr uint64_t kMaxReserveHint = uint64_t{1} << 27;
+
+// Messages read ahead of the job, and output messages queued behind the one gRPC is sending:
+// each bounds the server's buffering to a few chunks (65,536 points: 0.75 MiB in, 1.6 MiB out)
+// while hiding the latency of one message at a time.
+constexpr size_t kReadAhead = 4;
+constexpr size_t kWriteQueue = 4;
+
+const char* KindName(JobKind kind) { return kind == JobKind::kSimplify ? "simplify" : "refine"; }
+
+std::string Describe(const SimplifyOptions& o) {
+  std::string text = o.target_points ? fmt::format("target_points {}", *o.target_points)
+                                     : fmt::format("rate {}", o.rate);
+  text += fmt::format(" seed {} leaf_capacity {}", o.seed, o.octree.leaf_capacity);
+  if (!o.classify.use_plane_fit) text += " no_plane_fit";
+  return text;
+}
+
+std::string Describe(const RefineOptions& o) {
+  std::string text;
+  if (o.factor) text = fmt::format("factor {}", *o.factor);
+  if (o.target_points) text = fmt::format("target_points {}", *o.target_points);
+  if (o.rate) text = fmt::format("rate {}", *o.rate);
+  return text + fmt::format(" leaf_capacity {} max_rounds {}", o.leaf_capacity, o.max_rounds);
+}
+
+std::string FirstMessageName(const v1::JobRequest& request) {
+  switch (request.kind_case()) {
+    case v1::JobRequest::kChunk:
+      return "a point chunk";
+    case v1::JobRequest::kEnd:
+      return "the end marker";
+    default:
+      return "an empty message";
+  }
+}
+
+class JobReactor final : public grpc::ServerBidiReactor<v1::JobRequest, v1::JobResponse>,
+                         private RequestReader {
+ public:
+  JobReactor(grpc::CallbackServerContext* context, JobKind kind, const JobEnvironment& env)
+      : context_(context),
+        kind_(kind),
+        env_(env),
+        peer_(context->peer()),
+        job_id_(env.next_job_id->fetch_add(1)),
+        start_(Clock::now()) {
+    grpc::Status refused = CheckBearerToken(*context, env.token);
+    if (refused.ok()) refused = wire::ToGrpcStatus(env.slots->Acquire());
+    if (!refused.ok()) {
+      spdlog::warn("job {} {} {}: refused: {}", job_id_, peer_, KindName(kind_),
+                   refused.error_message());
+      Finish(refused);
+      return;
+    }
+    env.workers->Start([this] { Run(); });
+  }
+
+  void OnReadDone(bool ok) override {
+    std::unique_lock lock(mu_);
+    read_in_flight_ = false;
+    if (ok) {
+      inbox_.push_back(std::move(read_buffer_));
+      read_buffer_.Clear();
+    } else {
+      input_closed_ = true;
+    }
+    changed_.notify_all();
+    MaybeStartRead(lock);
+  }
+
+  void OnWriteDone(bool ok) override {
+    std::unique_lock lock(mu_);
+    write_in_flight_ = false;
+    if (!ok) write_failed_ = true;
+    changed_.notify_all();
+    MaybeStartWrite(lock);
+  }
+
+  void OnCancel() override {
+    std::lock_guard lock(mu_);
+    cancelled_.store(true);
+    changed_.notify_all();
+  }
+
+  void OnDone() override { delete this; }
+
+ private:
+  // A sink that sends each chunk as a JobResponse.
+  class StreamSink final : public PointSink {
+   public:
+    StreamSink(JobReactor& job, Attributes attributes) : job_(job), attributes_(attributes) {}
+    Status Write(const PointBatch& chunk) override {
+      for (size_t begin = 0; begin < chunk.size(); begin += wire::kChunkPoints) {
+        v1::JobResponse message;
+        wire::EncodeChunk(chunk, begin, std::min(chunk.size(), begin + wire::kChunkPoints),
+                          attributes_, message.mutable_chunk());
+        if (!job_.Send(std::move(message), /*wait=*/true)) return job_.StoppedStatus();
+      }
+      return Status::Ok();
+    }
+    Status Commit() override { return Status::Ok(); }  // the client commits on the summary
+
+   private:
+    JobReactor& job_;
+    Attributes attributes_;
+  };
+
+  struct Record {
+    std::string options;
+    uint64_t points_in = 0;
+    uint64_t points_out = 0;
+  };
+
+  void Run() {
+    Record record;
+    Status status = RunJob(record);
+    if (!work_dir_.empty()) WorkDirs::Remove(work_dir_);
+    WaitForWrites();  // Finish must not overtake a write in flight
+    if (CallEnded() && (status.ok() || status.code() == StatusCode::kInvalidArgument)) {
+      status = StoppedStatus();  // the stream broke because the call ended, not the input
+    }
+    const double seconds = std::chrono::duration<double>(Clock::now() - start_).count();
+    auto level = status.ok() ? spdlog::level::info : spdlog::level::warn;
+    spdlog::log(level, "job {} {} {} {}: {} points in, {} out, {:.2f} s: {}", job_id_, peer_,
+                KindName(kind_), record.options, record.points_in, record.points_out, seconds,
+                status.ToString());
+    env_.slots->Release();
+    Finish(wire::ToGrpcStatus(status));  // the last use of `this`: OnDone may delete it
+  }
+
+  Status RunJob(Record& record) {
+    v1::JobRequest first;
+    PCM_ASSIGN_OR_RETURN(const bool got, Read(&first));
+    if (!got) return InvalidArgumentError("the stream closed before its header");
+    if (!first.has_header()) {
+      return InvalidArgumentError(
+          fmt::format("data before the header: the first message is {}; it must be the header",
+                      FirstMessageName(first)));
+    }
+    const v1::JobHeader& header = first.header();
+    const bool simplify = kind_ == JobKind::kSimplify;
+    if (header.options_case() == (simplify ? v1::JobHeader::kRefine : v1::JobHeader::kSimplify)) {
+      return InvalidArgumentError(simplify ? "header: refine options sent to Simplify"
+                                           : "header: simplify options sent to Refine");
+    }
+    PCM_ASSIGN_OR_RETURN(StreamSourceOptions source_options, SourceOptions(header.cloud()));
+    JobContext context;
+    context.cancelled = &cancelled_;
+    context.threads = Threads(header.threads());
+    context.on_progress = [this](const Progress& progress) {
+      v1::JobResponse message;
+      *message.mutable_progress() = wire::ToProto(progress);
+      Send(std::move(message), /*wait=*/false);
+    };
+    v1::JobResponse summary;
+    if (simplify) {
+      PCM_ASSIGN_OR_RETURN(const SimplifyOptions options, wire::FromProto(header.simplify()));
+      record.options = Describe(options);
+      PCM_RETURN_IF_ERROR(MakeWorkDir(record));
+      StreamSource source(*this, std::move(source_options));  // positions only
+      Result<SimplifyJobSummary> done = RunSimplifyJob(source, OpenSink(), options, context);
+      record.points_in = source.points_read();
+      if (!done.ok()) return done.status();
+      record.points_out = done->stats.output_points;
+      *summary.mutable_simplify_summary() = wire::ToProto(*done);
+    } else {
+      PCM_ASSIGN_OR_RETURN(const RefineOptions options, wire::FromProto(header.refine()));
+      record.options = Describe(options);
+      PCM_RETURN_IF_ERROR(MakeWorkDir(record));
+      source_options.info.attributes = {.normals = true, .features = true};
+      StreamSource source(*this, std::move(source_options));
+      Result<RefineJobSummary> done = RunRefineJob(source, OpenSink(), options, context);
+      record.points_in = source.points_read();
+      if (!done.ok()) return done.status();
+      record.points_out = done->stats.output_points;
+      *summary.mutable_refine_summary() = wire::ToProto(*done);
+    }
+    if (!Send(std::move(summary), /*wait=*/true)) return StoppedStatus();
+    return Status::Ok();
+  }
+
+  Status MakeWorkDir(const Record& record) {
+    PCM_ASSIGN_OR_RETURN(
+        work_dir_, env_.work_dirs->Create(job_id_, fmt::format("peer {}\n{} {}\n", peer_,
+                                                               KindName(kind_), record.options)));
+    return Status::Ok();
+  }
+
+  // Both jobs write positions, normals and feature tags.
+  SinkFactory OpenSink() {
+    return [this](const std::vector<std::string>& comments) -> Result<std::unique_ptr<PointSink>> {
+      const Attributes output{.normals = true, .features = true};
+      v1::JobResponse message;
+      *message.mutable_output_header()->mutable_attributes() = wire::ToProto(output);
+      for (const std::string& c : comments) message.mutable_output_header()->add_comments(c);
+      if (!Send(std::move(message), /*wait=*/true)) return StoppedStatus();
+      return std::unique_ptr<PointSink>(std::make_unique<StreamSink>(*this, output));
+    };
+  }
+
+  Result<StreamSourceOptions> SourceOptions(const v1::CloudHeader& cloud) const {
+    StreamSourceOptions options;
+    options.info.format = cloud.format().empty() ? "pcm stream" : cloud.format();
+    options.info.comments.assign(cloud.comments().begin(), cloud.comments().end());
+    options.declared = wire::FromProto(cloud.attributes());
+    options.max_points = env_.config->max_points_per_job;
+    if (cloud.has_point_count()) {
+      const uint64_t count = cloud.point_count();
+      if (count == 0) return InvalidArgumentError("header: point_count is 0; a job needs points");
+      if (options.max_points > 0 && count > options.max_points) {
+        return ResourceExhaustedError(
+            fmt::format("header: point_count {} is over this server's limit of {} points a job "
+                        "(--max-points-per-job)",
+                        count, options.max_points));
+      }
+      options.declared_count = count;
+      if (count <= kMaxReserveHint) options.info.point_count = count;
+    }
+    return options;
+  }
+
+  int Threads(uint32_t requested) const {
+    const int limit = env_.config->threads > 0
+                          ? env_.config->threads
+                          : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    return requested == 0 ? limit : std::min(limit, static_cast<int>(requested));
+  }
+
+  // Starts the next read when the inbox has room: the job's reads pull at most kReadAhead
+  // messages ahead, so a slow job stops reading and gRPC's flow control stops the client.
+  // Unlocks `lock`.
+  void MaybeStartRead(std::unique_lock<std::mutex>& lock) {
+    const bool start = reading_ && !read_in_flight_ && !input_closed_ && !cancelled_.load() &&
+                       inbox_.size() < kReadAhead;
+    if (start) read_in_flight_ = true;
+    lock.unlock();
+    if (start) StartRead(&read_buffer_);
+  }
+
+  // Starts the next queued write unless one is in flight (gRPC allows one). Unlocks `lock`.
+  void MaybeStartWrite(std::unique_lock<std::mutex>& lock) {
+    const bool start = !write_in_flight_ && !write_failed_ && !outbox_.empty();
+    if (start) {
+      write_buffer_ = std::move(outbox_.front());
+      outbox_.pop_front();
+      write_in_flight_ = true;
+    }
+    lock.unlock();
+    if (start) StartWrite(&write_buffer_);
+  }
+
+  // RequestReader: the next message, reading ahead a few once the job asked for the first.
+  Result<bool> Read(v1::JobRequest* request) override {
+    std::unique_lock lock(mu_);
+    reading_ = true;
+    MaybeStartRead(lock);
+    lock.lock();
+    changed_.wait(lock, [&] { return !inbox_.empty() || input_closed_ || cancelled_.load(); });
+    if (cancelled_.load()) return StoppedStatus();
+    if (inbox_.empty()) {
+      lock.unlock();
+      if (CallEnded()) return StoppedStatus();
+      return false;  // the client half-closed
+    }
+    request->Swap(&inbox_.front());
+    inbox_.pop_front();
+    MaybeStartRead(lock);
+    return true;
+  }
+
+  // Queues `message` for sending. wait: blocks while kWriteQueue messages wait already; else
+  // (progress) drops the message when any output is pending. False when the call has ended.
+  bool Send(v1::JobResponse message, bool wait) {
+    std::unique_lock lock(mu_);
+    if (wait) {
+      changed_.wait(lock, [&] { return outbox_.size() < kWriteQueue || cancelled_.load(); });
+    } else if (write_in_flight_ || !outbox_.empty()) {
+      return true;
+    }
+    if (cancelled_.load() || write_failed_) return false;
+    outbox_.push_back(std::move(message));
+    MaybeStartWrite(lock);
+    return true;
+  }
+
+  // Blocks until every queued message has been taken by gRPC (or the call ended).
+  void WaitForWrites() {
+    std::unique_lock lock(mu_);
+    changed_.wait(lock, [&] {
+      return (!write_in_flight_ && outbox_.empty()) || write_failed_ || cancelled_.load();
+    });
+  }
+
+  // True when the call was cancelled (by the client, its deadline or a server shutdown), as
+  // opposed to the client half-closing its side.
+  bool CallEnded() const { return cancelled_.load() || context_->IsCancelled(); }
+
+  Status StoppedStatus() const {
+    if (env_.slots->draining()) {
+      return UnavailableError(
+          "the server is shutting down and the drain timeout passed; the job was stopped");
+    }
+    if (context_->deadline() <= std::chrono::system_clock::now()) {
+      return {StatusCode::kDeadlineExceeded, "the job's deadline passed; its work was stopped"};
+    }
+    return CancelledError(
+        "the call was cancelled (the client went away, or the server is shutting down); the "
+        "job's work was stopped");
+  }
+
+  grpc::CallbackServerContext* const context_;
+  const JobKind kind_;
+  const JobEnvironment& env_;
+  const std::string peer_;
+  const uint64_t job_id_;
+  const Clock::time_point start_;
+  std::filesystem::path work_dir_;
+
+  std::mutex mu_;
+  std::condition_variable changed_;
+  std::atomic<bool> cancelled_{false};  // also the job's JobContext::cancelled
+  bool reading_ = false;                // the job asked for its first message
+  bool read_in_flight_ = false;
+  bool input_closed_ = false;  // a read failed: half-close or the call ended
+  v1::JobRequest read_buffer_;
+  std::deque<v1::JobRequest> inbox_;
+  bool write_in_flight_ = false;
+  bool write_failed_ = false;
+  v1::JobResponse write_buffer_;
+  std::deque<v1::JobResponse> outbox_;
+};
+
+}  // namespace
+
+grpc::ServerBidiReactor<v1::JobRequest, v1::JobResponse>* NewJobReactor(
+    grpc::CallbackServerContext* context, JobKind kind, const JobEnvironment& environment) {
+  return new JobReactor(context, kind, environment);
+}
+
+}  // namespace pcm::server

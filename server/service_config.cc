@@ -1,0 +1,55 @@
+#include "server/service_config.h"
+
+#include <cerrno>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+
+#include <fmt/format.h>
+
+namespace pcm::server {
+
+Status ValidateServiceConfig(const ServiceConfig& config) {
+  if (config.listen.empty() || config.listen.find(':') == std::string::npos) {
+    return InvalidArgumentError(
+        fmt::format("--listen '{}': expected host:port, e.g. 0.0.0.0:50051", config.listen));
+  }
+  if (config.max_jobs < 1) {
+    return InvalidArgumentError(fmt::format("--max-jobs {}: must be at least 1", config.max_jobs));
+  }
+  if (config.tls_cert_file.empty() != config.tls_key_file.empty()) {
+    return InvalidArgumentError("--tls-cert and --tls-key go together: give both or neither");
+  }
+  if (!(config.drain_timeout_seconds >= 0)) {
+    return InvalidArgumentError(
+        fmt::format("--drain-timeout {}: must be >= 0 seconds", config.drain_timeout_seconds));
+  }
+  if (config.threads < 0) {
+    return InvalidArgumentError(
+        fmt::format("--threads {}: must be >= 0 (0 = all cores)", config.threads));
+  }
+  return Status::Ok();
+}
+
+Result<std::string> ReadSmallFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return NotFoundError(fmt::format("{}: cannot read: {}", path, std::strerror(errno)));
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+Result<std::string> ReadTokenFile(const std::string& path) {
+  PCM_ASSIGN_OR_RETURN(std::string text, ReadSmallFile(path));
+  const size_t end_of_line = text.find_first_of("\r\n");
+  std::string token = text.substr(0, end_of_line);
+  const auto first = token.find_first_not_of(" \t");
+  const auto last = token.find_last_not_of(" \t");
+  token = first == std::string::npos ? "" : token.substr(first, last - first + 1);
+  if (token.empty()) {
+    return InvalidArgumentError(fmt::format("{}: the token file's first line is empty", path));
+  }
+  return token;
+}
+
+}  // namespace pcm::server

@@ -1,0 +1,47 @@
+// The server's whole configuration: parsed once (flags and environment) by `pcm serve`, validated
+// here, passed down by const&.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "core/base/status.h"
+
+namespace pcm::server {
+
+struct ServiceConfig {
+  // Address to listen on, host:port; port 0 picks a free port (PcmServer::port() tells which).
+  std::string listen = "0.0.0.0:50051";
+  // Jobs running at once. One more is refused with RESOURCE_EXHAUSTED (no queue: the client
+  // retries or another replica takes it). Each job holds its whole cloud in memory, about
+  // 45 B per input point, so this times --max-points-per-job bounds the server's memory.
+  int max_jobs = 4;
+  // Points one job may send; 0 = no limit. More is RESOURCE_EXHAUSTED (checked against the
+  // header's declared count before any chunk is read, and again as chunks arrive).
+  uint64_t max_points_per_job = 0;
+  // Per-job work directories ("job-<n>-<pid>") live here; any left from an earlier process are
+  // removed at start. Empty: "<system temp dir>/pcm-work".
+  std::string work_dir;
+  // TLS: both or neither. PEM files.
+  std::string tls_cert_file;
+  std::string tls_key_file;
+  // When set, every job call must carry "authorization: Bearer <token>", the file's first line.
+  // The health and reflection services stay open (probes cannot send tokens).
+  std::string auth_token_file;
+  // On SIGTERM/SIGINT: running jobs get this long to finish, then they are cancelled.
+  double drain_timeout_seconds = 30;
+  // Worker threads per job; 0 = all cores. Results do not depend on it.
+  int threads = 0;
+};
+
+// INVALID_ARGUMENT naming the field, the value and what is allowed.
+Status ValidateServiceConfig(const ServiceConfig& config);
+
+// The token of `path`: its first line, without surrounding white space. NOT_FOUND when the file
+// cannot be read, INVALID_ARGUMENT when the token is empty.
+Result<std::string> ReadTokenFile(const std::string& path);
+
+// Reads a whole (small) file: certificates and keys. NOT_FOUND naming the path.
+Result<std::string> ReadSmallFile(const std::string& path);
+
+}  // namespace pcm::server

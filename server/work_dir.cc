@@ -1,0 +1,58 @@
+#include "server/work_dir.h"
+
+#include <unistd.h>
+
+#include <fstream>
+#include <system_error>
+
+#include <fmt/format.h>
+
+namespace pcm::server {
+namespace {
+
+Status FileSystemError(const std::string& what, const std::filesystem::path& path,
+                       const std::error_code& error) {
+  const bool full = error == std::errc::no_space_on_device;
+  return {full ? StatusCode::kResourceExhausted : StatusCode::kFailedPrecondition,
+          fmt::format("work dir: cannot {} {}: {}", what, path.string(), error.message())};
+}
+
+}  // namespace
+
+WorkDirs::WorkDirs(const std::string& root)
+    : root_(root.empty() ? std::filesystem::temp_directory_path() / "pcm-work"
+                         : std::filesystem::path(root)) {}
+
+Status WorkDirs::Prepare() {
+  std::error_code error;
+  std::filesystem::create_directories(root_, error);
+  if (error) return FileSystemError("create", root_, error);
+  for (const auto& entry : std::filesystem::directory_iterator(root_, error)) {
+    if (entry.path().filename().string().rfind("job-", 0) != 0) continue;
+    std::filesystem::remove_all(entry.path(), error);
+    if (error) return FileSystemError("sweep", entry.path(), error);
+  }
+  if (error) return FileSystemError("list", root_, error);
+  return Status::Ok();
+}
+
+Result<std::filesystem::path> WorkDirs::Create(uint64_t job_id, const std::string& description) {
+  const std::filesystem::path dir = root_ / fmt::format("job-{}-{}", job_id, getpid());
+  std::error_code error;
+  std::filesystem::create_directories(dir, error);
+  if (error) return FileSystemError("create", dir, error);
+  std::ofstream out(dir / "job.txt");
+  out << description << "\n";
+  if (!out) {
+    Remove(dir);
+    return FileSystemError("write", dir / "job.txt", std::make_error_code(std::errc::io_error));
+  }
+  return dir;
+}
+
+void WorkDirs::Remove(const std::filesystem::path& dir) {
+  std::error_code ignored;
+  std::filesystem::remove_all(dir, ignored);
+}
+
+}  // namespace pcm::server

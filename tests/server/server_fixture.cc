@@ -1,0 +1,125 @@
+#include "tests/server/server_fixture.h"
+
+#include <chrono>
+#include <thread>
+
+#include <gtest/gtest.h>
+
+#include "core/io/point_file.h"
+#include "server/wire.h"
+#include "tests/support/models.h"
+
+namespace pcm::testing {
+
+TestServer::TestServer(server::ServiceConfig config) {
+  config.listen = "127.0.0.1:0";
+  if (config.work_dir.empty()) config.work_dir = (scratch_.path() / "work").string();
+  work_dir_ = config.work_dir;
+  auto started = server::PcmServer::Start(config);
+  if (!started.ok()) {
+    ADD_FAILURE() << started.status().ToString();
+    throw std::runtime_error("server did not start");
+  }
+  server_ = std::move(started).value();
+}
+
+size_t TestServer::WorkDirEntries() const {
+  size_t n = 0;
+  std::error_code ignored;
+  for (auto it = std::filesystem::directory_iterator(work_dir_, ignored);
+       it != std::filesystem::directory_iterator(); it.increment(ignored)) {
+    ++n;
+  }
+  return n;
+}
+
+bool TestServer::WaitForWorkDirEntries(size_t entries, double seconds) const {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  while (WorkDirEntries() != entries) {
+    if (std::chrono::steady_clock::now() > deadline) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  return true;
+}
+
+client::RemoteOptions TestServer::Remote() const {
+  client::RemoteOptions remote;
+  remote.server = address();
+  return remote;
+}
+
+v1::JobRequest HeaderRequest(std::optional<uint64_t> point_count, double rate) {
+  v1::JobRequest request;
+  v1::JobHeader* header = request.mutable_header();
+  if (point_count) header->mutable_cloud()->set_point_count(*point_count);
+  header->mutable_cloud()->set_format("test");
+  header->mutable_simplify()->set_rate(rate);
+  return request;
+}
+
+v1::JobRequest ChunkRequest(std::span<const Vec3f> positions) {
+  v1::JobRequest request;
+  request.mutable_chunk()->set_positions(
+      std::string(reinterpret_cast<const char*>(positions.data()), positions.size_bytes()));
+  return request;
+}
+
+v1::JobRequest EndRequest() {
+  v1::JobRequest request;
+  request.mutable_end();
+  return request;
+}
+
+grpc::Status SendRaw(const std::string& address, const std::vector<v1::JobRequest>& requests,
+                     std::vector<v1::JobResponse>* responses,
+                     const std::vector<std::pair<std::string, std::string>>& metadata) {
+  auto channel = grpc::CreateChannel(address, grpc::InsecureChannelCredentials());
+  auto stub = v1::PointCloudService::NewStub(channel);
+  grpc::ClientContext context;
+  for (const auto& [key, value] : metadata) context.AddMetadata(key, value);
+  auto stream = stub->Simplify(&context);
+  for (const v1::JobRequest& request : requests) {
+    if (!stream->Write(request)) break;
+  }
+  stream->WritesDone();
+  v1::JobResponse response;
+  while (stream->Read(&response)) {
+    if (responses) responses->push_back(response);
+  }
+  return stream->Finish();
+}
+
+std::string WriteSampledModel(const ScratchDir& dir, const std::string& model, size_t count,
+                              const std::string& file) {
+  SampledModel sampled = SampleModel(model, count);
+  const std::string path = dir.File(file);
+  const Status written = WritePlyFile(path, sampled.samples.points);
+  EXPECT_TRUE(written.ok()) << written.ToString();
+  return path;
+}
+
+namespace {
+
+SinkFactory PlySink(const std::string& output) {
+  return [output](const std::vector<std::string>& comments) {
+    return OpenPlyWriter(output, PlyWriteOptions{{.normals = true, .features = true}, comments});
+  };
+}
+
+}  // namespace
+
+Result<SimplifyJobSummary> SimplifyLocally(const std::string& input, const std::string& output,
+                                           const SimplifyOptions& options) {
+  PCM_ASSIGN_OR_RETURN(auto source, OpenPointFile(input, ReadOptions{.read_normals = false}));
+  return RunSimplifyJob(*source, PlySink(output), options);
+}
+
+Result<client::RemoteSimplifyResult> SimplifyRemotely(const client::RemoteOptions& remote,
+                                                      const std::string& input,
+                                                      const std::string& output,
+                                                      const SimplifyOptions& options) {
+  PCM_ASSIGN_OR_RETURN(auto source, OpenPointFile(input, ReadOptions{.read_normals = false}));
+  return client::RemoteSimplify(remote, *source, options, PlySink(output), {});
+}
+
+}  // namespace pcm::testing
