@@ -20,7 +20,7 @@ RUN apt-get update \
  && rm -rf /var/lib/apt/lists/* \
  && useradd --system --uid 10001 --create-home --home-dir /var/lib/pcm pcm \
  && install -d -o pcm -g pcm /var/lib/pcm/work
-COPY --from=build /src/build/client/pcm /usr/local/bin/pcm
+COPY --from=build /src/build/client/pcm /src/build/client/pcm-net /usr/local/bin/
 USER 10001:10001
 # `pcm serve` reads these (flags override them); per-job files go under the work dir.
 ENV PCM_LISTEN=0.0.0.0:50051 \

@@ -14,12 +14,19 @@ add_library(pcm_remote STATIC remote.cc)
 target_include_directories(pcm_remote PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(pcm_remote PUBLIC pcm_wire pcm_server)
 
-add_library(pcm_client_lib STATIC cloud_commands.cc commands.cc progress_bar.cc refine_summary.cc
-            remote_commands.cc summary.cc)
-target_include_directories(pcm_client_lib PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(pcm_client_lib PUBLIC pcm_pipeline pcm_sampling pcm_io pcm_compare_summary
-                      pcm_render_options pcm_remote pcm_server CLI11::CLI11 nlohmann_json::nlohmann_json
-                      spdlog::spdlog)
+# What both executables share.
+add_library(pcm_client_core STATIC progress_bar.cc refine_summary.cc summary.cc)
+target_include_directories(pcm_client_core PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(pcm_client_core PUBLIC pcm_pipeline pcm_sampling pcm_io pcm_compare_summary
+                      pcm_render_options CLI11::CLI11 nlohmann_json::nlohmann_json spdlog::spdlog)
 
-add_executable(pcm main.cc)
-target_link_libraries(pcm PRIVATE pcm_client_lib)
+# pcm: the embedded CLI, without gRPC (its memory and start-up are the core's). It hands serve,
+# health and --server over to pcm-net (launcher.h).
+add_executable(pcm main.cc commands.cc cloud_commands.cc launcher.cc)
+target_link_libraries(pcm PRIVATE pcm_client_core)
+
+# pcm-net: the same commands with the server and the remote client.
+add_executable(pcm-net main.cc commands.cc cloud_commands.cc remote_commands.cc)
+target_compile_definitions(pcm-net PRIVATE PCM_NETWORK=1)
+target_link_libraries(pcm-net PRIVATE pcm_client_core pcm_remote pcm_server)
+add_dependencies(pcm pcm-net)

@@ -10,6 +10,9 @@
 #include "client/compare_summary.h"
 #include "client/progress_bar.h"
 #include "client/refine_summary.h"
+#ifdef PCM_NETWORK
+#include "client/remote_commands.h"
+#endif
 #include "client/render_options.h"
 #include "core/io/mesh_file.h"
 #include "core/io/point_file.h"
@@ -27,6 +30,9 @@ struct CloudCommands::RefineArgs {
   RefineOptions options;
   int threads = 0;
   bool json = false;
+#ifdef PCM_NETWORK
+  RemoteFlags remote;  // --server ADDR: run on a pcm server instead of in process
+#endif
 };
 
 struct CloudCommands::CompareArgs {
@@ -60,6 +66,11 @@ int RunRefine(auto& a) {
   if (a.factor > 0) options.factor = a.factor;
   if (a.target_points > 0) options.target_points = a.target_points;
   if (a.rate > 0) options.rate = a.rate;
+#ifdef PCM_NETWORK
+  if (!a.remote.server.empty()) {
+    return RunRemoteRefine(a.input, a.output, options, a.threads, a.json, a.remote);
+  }
+#endif
   auto source = OpenPointFile(a.input);
   if (!source.ok()) return Fail(source.status());
   ProgressBar bar(!a.json);
@@ -171,6 +182,9 @@ CloudCommands::CloudCommands(CLI::App& app)
   refine_->add_option("--threads", r.threads, "Worker threads (0 = all cores)")
       ->capture_default_str();
   refine_->add_flag("--json", r.json, "Print the summary as JSON on stdout");
+#ifdef PCM_NETWORK
+  AddRemoteFlags(*refine_, r.remote, /*server_required=*/false);
+#endif
 
   CompareArgs& c = *compare_args_;
   compare_ = app.add_subcommand(

@@ -10,7 +10,9 @@
 
 #include "client/cloud_commands.h"
 #include "client/progress_bar.h"
+#ifdef PCM_NETWORK
 #include "client/remote_commands.h"
+#endif
 #include "client/summary.h"
 #include "core/geometry/box.h"
 #include "core/io/mesh_file.h"
@@ -28,7 +30,9 @@ struct Commands::SimplifyArgs {
   int threads = 0;
   bool json = false;
   bool report = false;  // --report: compare the compact cloud with its input afterwards
-  RemoteFlags remote;   // --server ADDR: run on a pcm server instead of in process
+#ifdef PCM_NETWORK
+  RemoteFlags remote;  // --server ADDR: run on a pcm server instead of in process
+#endif
 };
 
 struct Commands::SampleArgs {
@@ -91,7 +95,9 @@ Commands::Commands(CLI::App& app)
       info_args_(std::make_shared<InfoArgs>()) {
   simplify_ = app.add_subcommand("simplify", "Make a dense cloud compact, keeping its features");
   AddSimplifyFlags(*simplify_, *simplify_args_);
+#ifdef PCM_NETWORK
   AddRemoteFlags(*simplify_, simplify_args_->remote, /*server_required=*/false);
+#endif
 
   sample_ = app.add_subcommand("sample", "Sample a triangle mesh's surface uniformly by area");
   sample_->add_option("mesh", sample_args_->mesh, "Mesh: OFF or PLY with faces")->required();
@@ -103,7 +109,13 @@ Commands::Commands(CLI::App& app)
   info_->add_option("file", info_args_->file, "Cloud: PLY, XYZ or OFF")->required();
   info_->add_flag("--json", info_args_->json, "Print as JSON");
   cloud_commands_ = std::make_shared<CloudCommands>(app);
+#ifdef PCM_NETWORK
   service_commands_ = std::make_shared<ServiceCommands>(app);
+#else
+  app.footer(
+      "pcm serve, pcm health and --server ADDR (on simplify and refine) are run by pcm-net, "
+      "installed beside pcm: see pcm-net --help.");
+#endif
   app.require_subcommand(1);
 }
 
@@ -112,9 +124,11 @@ namespace {
 int RunSimplify(auto& a) {
   if (a.target_points > 0) a.options.target_points = a.target_points;
   a.options.classify.use_plane_fit = !a.no_plane_fit;
+#ifdef PCM_NETWORK
   if (!a.remote.server.empty()) {
     return RunRemoteSimplify(a.input, a.output, a.options, a.threads, a.json, a.remote);
   }
+#endif
   auto source = OpenPointFile(a.input, ReadOptions{.read_normals = false});
   if (!source.ok()) return Fail(source.status());
   ProgressBar bar(!a.json);
@@ -217,7 +231,9 @@ int Commands::RunSelected() {
   if (sample_->parsed()) return RunSample(*sample_args_);
   if (info_->parsed()) return RunInfo(*info_args_);
   if (cloud_commands_->selected()) return cloud_commands_->Run();
+#ifdef PCM_NETWORK
   if (service_commands_->selected()) return service_commands_->Run();
+#endif
   return 1;
 }
 

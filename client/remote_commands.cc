@@ -6,6 +6,7 @@
 #include <spdlog/spdlog.h>
 
 #include "client/progress_bar.h"
+#include "client/refine_summary.h"
 #include "client/remote.h"
 #include "client/summary.h"
 #include "core/io/point_file.h"
@@ -73,6 +74,40 @@ int RunRemoteSimplify(const std::string& input, const std::string& output,
   } else {
     std::cout << fmt::format("pcm simplify: {} -> {} (on {})\n", input, output, flags.server)
               << SummaryText(summary)
+              << fmt::format("  transfer       {:.2f} s, {:.1f} MB sent, {:.1f} MB received\n",
+                             t.seconds_total, t.bytes_sent / 1e6, t.bytes_received / 1e6);
+  }
+  if (!summary.stats.target_reached) spdlog::warn("{}", summary.stats.shortfall);
+  return 0;
+}
+
+int RunRemoteRefine(const std::string& input, const std::string& output,
+                    const RefineOptions& options, int threads, bool json,
+                    const RemoteFlags& flags) {
+  auto remote = ToRemoteOptions(flags);
+  if (!remote.ok()) return Fail(remote.status());
+  auto source = OpenPointFile(input);
+  if (!source.ok()) return Fail(source.status());
+  ProgressBar bar(!json);
+  SinkFactory open_sink = [&](const std::vector<std::string>& comments) {
+    return OpenPlyWriter(output, PlyWriteOptions{{.normals = true, .features = true}, comments});
+  };
+  auto result = RemoteRefine(
+      *remote, **source, options, open_sink, [&](const Progress& p) { bar.Update(p); }, threads);
+  if (!result.ok()) return Fail(result.status().WithContext(input));
+  const RefineJobSummary& summary = result->summary;
+  const TransferStats& t = result->transfer;
+  if (json) {
+    nlohmann::json j = RefineJson(summary);
+    j["remote"] = {{"server", flags.server},
+                   {"bytes_sent", t.bytes_sent},
+                   {"bytes_received", t.bytes_received},
+                   {"seconds_to_first_chunk", t.seconds_to_first_chunk},
+                   {"seconds_total", t.seconds_total}};
+    std::cout << j.dump(2) << "\n";
+  } else {
+    std::cout << fmt::format("pcm refine: {} -> {} (on {})\n", input, output, flags.server)
+              << RefineText(summary)
               << fmt::format("  transfer       {:.2f} s, {:.1f} MB sent, {:.1f} MB received\n",
                              t.seconds_total, t.bytes_sent / 1e6, t.bytes_received / 1e6);
   }

@@ -6,6 +6,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "core/refine/refine.h"
 #include "core/simplify/simplify.h"
 #include "server/service_config.h"
 
@@ -26,6 +27,10 @@ void AddRemoteFlags(CLI::App& command, RemoteFlags& flags, bool server_required)
 int RunRemoteSimplify(const std::string& input, const std::string& output,
                       const SimplifyOptions& options, int threads, bool json,
                       const RemoteFlags& flags);
+
+// `pcm refine IN OUT --server ADDR`, the same way.
+int RunRemoteRefine(const std::string& input, const std::string& output,
+                    const RefineOptions& options, int threads, bool json, const RemoteFlags& flags);
 
 // Registers `serve` and `health` on the app.
 class ServiceCommands {

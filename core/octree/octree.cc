@@ -208,17 +208,28 @@ void Octree::Adjacent(uint32_t leaf, std::vector<uint32_t>& out) const {
   const Cell cell = key.cell();
   const uint64_t cell_codes = uint64_t{1} << (3 * (kMaxOctreeDepth - level));
   uint32_t hint = leaf;
+  // What earlier searches showed, so that later cells need none: codes below `covered_end` lie
+  // in the coarser leaf found last; no leaf lies in [empty_begin, empty_end).
+  uint64_t covered_end = 0, empty_begin = 0, empty_end = 0;
   for (int c = 0; c < code_count; ++c) {
     const uint64_t code = codes[c];
+    if (code < covered_end) continue;
+    if (code >= empty_begin && code + cell_codes <= empty_end) continue;
     const int64_t i = LastLeafAtOrBefore(code, hint);
     hint = static_cast<uint32_t>(std::max<int64_t>(i, 0));
-    if (i >= 0 && leaf_levels_[i] <= level) {
-      const uint64_t end =
-          leaf_first_codes_[i] + (uint64_t{1} << (3 * (kMaxOctreeDepth - leaf_levels_[i])));
-      if (code < end) {  // a leaf at this level or coarser covers the adjacent cell
-        out.push_back(static_cast<uint32_t>(i));
-        continue;
-      }
+    const uint64_t end =
+        i >= 0 ? leaf_first_codes_[i] + (uint64_t{1} << (3 * (kMaxOctreeDepth - leaf_levels_[i])))
+               : 0;
+    if (i >= 0 && leaf_levels_[i] <= level && code < end) {
+      // A leaf at this level or coarser covers the adjacent cell.
+      out.push_back(static_cast<uint32_t>(i));
+      covered_end = end;
+      continue;
+    }
+    if (code >= end) {  // between leaves i and i + 1 there are none
+      empty_begin = end;
+      empty_end =
+          static_cast<size_t>(i + 1) < leaves_.size() ? leaf_first_codes_[i + 1] : ~uint64_t{0};
     }
     // The leaves inside the adjacent cell, when it is subdivided: finer ones starting in
     // [code, code + cell_codes). A finer leaf holding `code` starts at it.

@@ -35,7 +35,7 @@ std::vector<uint32_t> AllocateBudget(std::span<const LeafBudget> leaves, uint64_
   if (target == 0) return keep;
   // Bisection on the level t: Total is continuous and non-decreasing, Total(2) = available.
   double lo = 0, hi = 2;
-  for (int it = 0; it < 64 && hi - lo > 0; ++it) {
+  for (int it = 0; it < 48 && hi - lo > 0; ++it) {  // 2 / 2^48: far below one point's share
     const double mid = 0.5 * (lo + hi);
     if (Total(leaves, mid) < static_cast<double>(target)) {
       lo = mid;

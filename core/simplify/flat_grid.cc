@@ -23,6 +23,7 @@ constexpr uint64_t kAxisMax = (uint64_t{1} << kAxisBits) - 1;
 // Cells per root side at density 1; denser cells are sqrt(3) times smaller, within 20 bits.
 constexpr double kMaxCellsPerSide = 600'000;
 constexpr int kMaxSearchPasses = 10;
+constexpr double kFirstGuessScale = 1.15;  // sqrt(1.33)
 
 // Open-addressing map from cell keys to dense cell indices, numbered in order of first insertion.
 // Linear probing over a table 1.6 times the expected size (any size: slots by multiply-shift).
@@ -203,7 +204,12 @@ struct GridPoints {
 size_t GatherCells(const GridPoints& points, const Grid& grid, size_t expected, CellIndex& index,
                    std::vector<CellBox>* boxes, std::vector<uint32_t>* members) {
   index.Clear(expected);
-  if (boxes) boxes->clear(), members->clear();
+  if (boxes) {
+    boxes->clear();
+    members->clear();
+    boxes->reserve(expected);  // not doubling as they grow: about `expected` cells will come
+    members->reserve(expected);
+  }
   std::mutex merge;
   struct Local {
     CellIndex index;
@@ -238,9 +244,14 @@ size_t GatherCells(const GridPoints& points, const Grid& grid, size_t expected, 
 
 // The cells per side whose cell count is the largest not above `count` (or the finest grid).
 // Cell counts grow about as the square of cells per side on a surface: a secant step in that
-// model, then bisection, until the count is within 0.2 % below the target.
+// model, then bisection, until the count is within 0.5 % below the target.
+// The cells per side whose cell count is the largest not above `count` (or the finest grid).
+// Cell counts grow about as the square of cells per side on a surface: a secant step in that
+// model, then bisection, until the count is within 0.5 % below the target. Leaves `index`,
+// `boxes` and `members` holding the cells of the grid returned.
 double SearchCellsPerSide(const GridPoints& points, const Cube& root, uint64_t count,
-                          CellIndex& index) {
+                          CellIndex& index, std::vector<CellBox>& boxes,
+                          std::vector<uint32_t>& members) {
   // First guess: the leaves' squared sides estimate the area per point.
   double area = 0;
   for (size_t i = 0; i < points.leaves.size(); ++i) {
@@ -248,14 +259,18 @@ double SearchCellsPerSide(const GridPoints& points, const Cube& root, uint64_t c
     const double side = root.CellSide(points.leaves[i].key.level());
     area += side * side * points.density[i];
   }
-  double guess = root.side * std::sqrt(double(count) / std::max(area, 1e-300));
+  // A plane crosses a cube's cells in more cells than its area / side² (measured: 1.33 times as
+  // many on the bundled models), so the guess starts that much finer.
+  double guess = root.side * std::sqrt(double(count) / std::max(area, 1e-300)) * kFirstGuessScale;
   double below = 0, above = kMaxCellsPerSide;  // cells per side known to give <= / > count
   uint64_t below_cells = 0;
-  const uint64_t tolerance = std::max<uint64_t>(1, count / 500);
+  double gathered = -1;  // the grid whose cells `index` holds
+  const uint64_t tolerance = std::max<uint64_t>(1, count / 200);
   for (int pass = 0; pass < kMaxSearchPasses; ++pass) {
     guess = std::clamp(guess, 1.0, kMaxCellsPerSide);
     if (!(guess > below && guess < above)) guess = 0.5 * (below + above);
-    const uint64_t cells = GatherCells(points, Grid(root, guess), count, index, nullptr, nullptr);
+    const uint64_t cells = GatherCells(points, Grid(root, guess), count, index, &boxes, &members);
+    gathered = guess;
     if (cells <= count) {
       if (cells >= below_cells) below = guess, below_cells = cells;
       if (count - cells <= tolerance || guess >= kMaxCellsPerSide) break;
@@ -265,59 +280,77 @@ double SearchCellsPerSide(const GridPoints& points, const Cube& root, uint64_t c
     guess *= std::sqrt(double(count) / double(cells));
     if (cells >= points.total) guess = 0.5 * (below + above);  // every point alone: halve
   }
-  return below > 0 ? below : 1.0;
+  if (below == 0) below = 1.0;
+  if (gathered != below) GatherCells(points, Grid(root, below), count, index, &boxes, &members);
+  return below;
 }
 
-// The points the grid's rounding left over go, one at a time, to the cell with the most points
-// per kept point (ties: the cell whose first kept point comes first), each the point farthest
-// from those the cell keeps. `chosen` holds each cell's first point, by cell; extras are appended.
-void AddExtraPoints(const GridPoints& points, const Grid& grid, const CellIndex& index,
-                    std::span<const uint32_t> members, uint64_t extra,
-                    std::vector<uint32_t>& chosen) {
+// How many points each cell keeps: one, and the points the grid's rounding left over to the
+// fullest cells, one at a time to the cell with the most points per kept point (ties: the smaller
+// cell key, so that the choice does not depend on how cells were numbered).
+std::vector<uint32_t> KeptPerCell(const CellIndex& index, std::span<const uint32_t> members,
+                                  uint64_t extra) {
   const size_t cells = members.size();
   std::vector<uint32_t> kept(cells, 1);
+  if (extra == 0) return kept;
+  std::vector<uint64_t> key(cells);
+  index.ForEach([&](uint64_t k, uint32_t cell) { key[cell] = k; });
+  std::vector<uint32_t> open;  // cells that can keep another point
+  for (uint32_t c = 0; c < cells; ++c) {
+    if (members[c] > 1) open.push_back(c);
+  }
+  auto fuller = [&](uint32_t a, uint32_t b) {
+    return members[a] > members[b] || (members[a] == members[b] && key[a] < key[b]);
+  };
+  if (extra <= open.size()) {
+    // The usual case, fewer extras than cells that can take one: one each to the fullest cells
+    // (the rule below would give a second one first only to cells 1.5 times fuller).
+    const auto split = open.begin() + static_cast<std::ptrdiff_t>(extra);
+    std::nth_element(open.begin(), split - 1, open.end(), fuller);
+    for (auto it = open.begin(); it != split; ++it) ++kept[*it];
+    return kept;
+  }
   using Entry = std::pair<double, uint32_t>;  // (points per kept point after one more, cell)
   auto priority = [&](uint32_t c) { return double(members[c]) / (kept[c] + 1); };
   auto later = [&](const Entry& a, const Entry& b) {
-    return a.first < b.first || (a.first == b.first && chosen[a.second] > chosen[b.second]);
+    return a.first < b.first || (a.first == b.first && key[a.second] > key[b.second]);
   };
   std::priority_queue<Entry, std::vector<Entry>, decltype(later)> queue(later);
-  for (uint32_t c = 0; c < cells; ++c) {
-    if (members[c] > 1) queue.emplace(priority(c), c);
-  }
+  for (uint32_t c : open) queue.emplace(priority(c), c);
   for (uint64_t given = 0; given < extra && !queue.empty(); ++given) {
     const uint32_t c = queue.top().second;
     queue.pop();
     if (++kept[c] < members[c]) queue.emplace(priority(c), c);
   }
-  // The points of cells keeping more than one, grouped by cell in point order.
-  std::vector<uint32_t> offsets(cells + 1, 0);
-  for (uint32_t c = 0; c < cells; ++c) {
-    offsets[c + 1] = offsets[c] + (kept[c] > 1 ? members[c] : 0);
-  }
-  std::vector<uint32_t> grouped(offsets[cells]);
-  std::vector<uint32_t> fill(offsets.begin(), offsets.end() - 1);
-  points.ForEach([&](uint32_t p, uint8_t d) {
-    const uint32_t cell = index.Find(grid.KeyOf(points.positions[p], d));
-    if (kept[cell] > 1) grouped[fill[cell]++] = p;
-  });
+  return kept;
+}
+
+// Appends to `chosen` (each cell's first point, by cell) the extra points of the cells keeping
+// more than one: each the point of `grouped` (the cell's points, in point order) farthest from
+// those the cell keeps.
+void AddExtraPoints(std::span<const Vec3f> positions, std::span<const uint32_t> kept,
+                    std::span<const std::pair<uint32_t, uint32_t>> grouped,
+                    std::vector<uint32_t>& chosen) {
   std::vector<float> distance;
-  for (uint32_t c = 0; c < cells; ++c) {
-    if (kept[c] < 2) continue;
-    const std::span<const uint32_t> group(grouped.data() + offsets[c], members[c]);
+  for (size_t begin = 0; begin < grouped.size();) {
+    const uint32_t c = grouped[begin].first;
+    size_t end = begin;
+    while (end < grouped.size() && grouped[end].first == c) ++end;
+    const auto group = grouped.subspan(begin, end - begin);
     distance.assign(group.size(), std::numeric_limits<float>::infinity());
-    uint32_t last = chosen[c];
+    uint32_t last = chosen[c];  // the cell's first point (cells come first in `chosen`)
     for (uint32_t k = 1; k < kept[c]; ++k) {
       size_t best = 0;
       for (size_t j = 0; j < group.size(); ++j) {
-        const float d = (points.positions[group[j]] - points.positions[last]).squaredNorm();
+        const float d = (positions[group[j].second] - positions[last]).squaredNorm();
         distance[j] = std::min(distance[j], d);
         if (distance[j] > distance[best]) best = j;
       }
-      last = group[best];
+      last = group[best].second;
       distance[best] = -1;  // taken
       chosen.push_back(last);
     }
+    begin = end;
   }
 }
 
@@ -336,17 +369,23 @@ std::vector<uint32_t> SelectOnGrid(std::span<const Vec3f> positions, std::span<c
   if (count == 0) return chosen;
 
   CellIndex index;
-  const Grid grid(root, SearchCellsPerSide(points, root, count, index));
   std::vector<CellBox> boxes;
   std::vector<uint32_t> members;
-  const size_t cells = GatherCells(points, grid, count, index, &boxes, &members);
-  // Each cell keeps the point nearest its box's centre (ties: the first point): the smallest
-  // (distance bits, point) pair, which orders as the distance since distances are not negative.
+  const Grid grid(root, SearchCellsPerSide(points, root, count, index, boxes, members));
+  const size_t cells = members.size();
+  const std::vector<uint32_t> kept =
+      KeptPerCell(index, members, count - std::min<uint64_t>(count, cells));
+  // One pass: each cell's point nearest its box's centre (ties: the first point), as the smallest
+  // (distance bits, point) pair, which orders as the distance since distances are not negative;
+  // and the points of cells keeping more than one.
   std::vector<std::atomic<uint64_t>> nearest(cells);
   for (auto& n : nearest) n.store(~uint64_t{0}, std::memory_order_relaxed);
+  std::vector<std::pair<uint32_t, uint32_t>> grouped;  // (cell, point)
+  std::mutex merge;
   points.ForChunks([&](size_t c) {
     uint64_t last_key = kNoKey;
     uint32_t cell = kNoCell;
+    std::vector<std::pair<uint32_t, uint32_t>> local;
     points.ForEachIn(c, [&](uint32_t p, uint8_t d) {
       const Grid::Place place = grid.Locate(positions[p], d);
       if (place.key != last_key) cell = index.Find(place.key), last_key = place.key;
@@ -356,14 +395,19 @@ std::vector<uint32_t> SelectOnGrid(std::span<const Vec3f> positions, std::span<c
       while (candidate < best &&
              !nearest[cell].compare_exchange_weak(best, candidate, std::memory_order_relaxed)) {
       }
+      if (kept[cell] > 1) local.emplace_back(cell, p);
     });
+    if (local.empty()) return;
+    const std::lock_guard<std::mutex> lock(merge);
+    grouped.insert(grouped.end(), local.begin(), local.end());
   });
   std::vector<CellBox>().swap(boxes);
   chosen.resize(cells);
   for (size_t c = 0; c < cells; ++c) chosen[c] = static_cast<uint32_t>(nearest[c].load());
   std::vector<std::atomic<uint64_t>>().swap(nearest);
-  const uint64_t extra = count - std::min<uint64_t>(count, cells);
-  if (extra > 0) AddExtraPoints(points, grid, index, members, extra, chosen);
+  std::sort(grouped.begin(), grouped.end());
+  chosen.reserve(count);
+  AddExtraPoints(positions, kept, grouped, chosen);
   std::sort(chosen.begin(), chosen.end());
   return chosen;
 }

@@ -18,7 +18,7 @@ namespace pcm {
 // a leaf of density d is sampled on cells of side s / sqrt(d), so it keeps about d times as many
 // points per area; thesis §4.4.3). Each occupied cell keeps the point nearest the centre of its
 // points' bounding box (which bounds the distance to the cell's farthest point better than the
-// mean does); the cell side s is searched so that the cell count comes within 0.2 % below
+// mean does); the cell side s is searched so that the cell count comes within 0.5 % below
 // `count`, and the remaining points go to the cells holding most points per kept point, each
 // the point farthest from those the cell keeps. All points when `count` reaches their number.
 // Sorted ascending; deterministic. Memory: about 60 bytes a kept point.

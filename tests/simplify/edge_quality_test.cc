@@ -107,7 +107,7 @@ TEST(EdgeQualityTest, FandiskAtTenPercentKeepsSharpEdgesBetterThanAVoxelGrid) {
   EXPECT_NEAR(double(grid.size()), double(ours->points.size()), 0.01 * ours->points.size());
   EXPECT_GT(a.near_share, b.near_share);
   EXPECT_LT(a.mean_distance, b.mean_distance);
-  // Measured 1.14 × (4.73e-3 vs 4.16e-3): flat areas are sampled on a grid too, but keep original
+  // Measured 1.17 × (4.89e-3 vs 4.16e-3): flat areas are sampled on a grid too, but keep original
   // points where the voxel grid keeps centroids.
   EXPECT_LE(a.hausdorff, 1.25 * b.hausdorff);
 }
