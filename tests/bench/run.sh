@@ -1,8 +1,11 @@
 #!/usr/bin/env bash
-# The benchmark: builds pcm in Release and runs tests/bench/simplify_bench.cc on the bunny at
-# 1 M and 10 M points (or the sizes given as arguments). Prints a table with the figures.
+# The benchmark: builds pcm in Release, then runs tests/bench/simplify_bench.cc (simplify, in
+# process and through the server) and tests/bench/refine_bench.cc (refine and compare) on the
+# bunny at 1 M and 10 M points (or the sizes given as arguments). Prints tables with the figures.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
-cmake --build build --target pcm_bench >/dev/null
-exec build/tests/bench/pcm_bench "$@"
+cmake --build build --target pcm_bench pcm_refine_bench >/dev/null
+build/tests/bench/pcm_bench "$@"
+echo
+build/tests/bench/pcm_refine_bench "$@"

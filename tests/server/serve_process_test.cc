@@ -129,7 +129,9 @@ TEST(ServeProcessTest, SigtermCancelsAStalledJobAfterTheDrainTimeoutAndExitsClea
 TEST(ServeProcessTest, SigtermLetsARunningJobFinishWithinTheDrainTimeout) {
   ScratchDir dir;
   const std::filesystem::path work = dir.path() / "work";
-  SampledModel model = SampleModel("bunny.off", 150'000, 3);
+  // Large enough that the job is still running when its work dir is seen (a 150 k job can
+  // come and go between two looks).
+  SampledModel model = SampleModel("bunny.off", 600'000, 3);
   const std::string input = dir.File("bunny.ply");
   ASSERT_TRUE(WritePlyFile(input, model.samples.points).ok());
   ServeProcess serve(work.string(), {"--drain-timeout", "20", "--threads", "1"});
@@ -144,7 +146,7 @@ TEST(ServeProcessTest, SigtermLetsARunningJobFinishWithinTheDrainTimeout) {
   serve.Signal(SIGTERM);
   auto result = job.get();
   ASSERT_TRUE(result.ok()) << result.status().ToString();
-  EXPECT_EQ(result->summary.stats.output_points, 15'000u);
+  EXPECT_EQ(result->summary.stats.output_points, 60'000u);
   EXPECT_EQ(serve.Wait(10.0), 0);
   EXPECT_EQ(Entries(work), 0u);
 
