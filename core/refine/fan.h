@@ -58,13 +58,17 @@ class FanBuilder {
   Fan Build(uint32_t centre, std::span<const Vec3f> positions, std::span<const Vec3f> normals,
             std::span<const Feature> features, std::span<const uint32_t> candidates);
 
- private:
   struct Near {
     float distance2;
     uint32_t index;
     float angle = 0;
     float facing = 0;  // the dot product of its normal with the centre's
   };
+  // The last Build's nearest candidates (FanOptions::nearest of them, either side), nearest
+  // first; valid until the next Build.
+  std::span<const Near> nearest() const { return near_; }
+
+ private:
   FanOptions options_;
   std::vector<Near> near_;
   std::vector<Near> kept_;

@@ -8,6 +8,13 @@
 
 namespace pcm {
 
+LocalSurface LocalSurface::FromCoefficients(const Vec3d& origin, const Vec3d& normal,
+                                            const float coefficients[6]) {
+  LocalSurface s = Fit(origin, normal, {});
+  for (int k = 0; k < 6; ++k) s.coefficients_[k] = coefficients[k];
+  return s;
+}
+
 LocalSurface LocalSurface::Fit(const Vec3d& origin, const Vec3d& normal,
                                std::span<const Vec3d> points) {
   LocalSurface s;

@@ -23,8 +23,12 @@ class LocalSurface {
   Vec3d Project(const Vec3d& q) const;
   Vec3d NormalAt(const Vec3d& q) const;
 
-  // Coefficients a, b, c, d, e, f, for tests.
+  // Coefficients a, b, c, d, e, f.
   const double* coefficients() const { return coefficients_; }
+  // The surface Fit(origin, normal, ...) gave these coefficients: the frame follows from the
+  // normal alone, so a surface is stored as its coefficients.
+  static LocalSurface FromCoefficients(const Vec3d& origin, const Vec3d& normal,
+                                       const float coefficients[6]);
 
  private:
   Vec3d origin_ = Vec3d::Zero();

@@ -130,13 +130,34 @@ struct NewPoint {
   float moved = 0;
 };
 
+// A point's local surface (LocalSurface::FromCoefficients), fitted once in the fan pass.
+struct StoredSurface {
+  std::array<float, 6> coefficients{};
+};
+
+// Fits the surface around point c to c and its nearest points on the same face (normals within
+// about 25°), from the fan builder's last nearest candidates.
+StoredSurface FitAround(const Cloud& cloud, uint32_t c, std::span<const FanBuilder::Near> nearest,
+                        std::vector<Vec3d>& points) {
+  const Vec3f normal = cloud.normals[c];
+  points.assign(1, cloud.At(c));
+  for (const FanBuilder::Near& q : nearest) {
+    if (cloud.normals[q.index].dot(normal) >= kSameSurfaceDot) points.push_back(cloud.At(q.index));
+  }
+  const LocalSurface fitted = LocalSurface::Fit(cloud.At(c), normal.cast<double>(), points);
+  StoredSurface stored;
+  for (int k = 0; k < 6; ++k) stored.coefficients[k] = static_cast<float>(fitted.coefficients()[k]);
+  return stored;
+}
+
 // Makes the new points of one round for the spokes of one chunk's points.
 class SpokeMaker {
  public:
-  SpokeMaker(const Cloud& cloud, std::span<const Fan> fans) : cloud_(cloud), fans_(fans) {}
+  SpokeMaker(const Cloud& cloud, std::span<const Fan> fans, std::span<const StoredSurface> surfaces)
+      : cloud_(cloud), fans_(fans), surfaces_(surfaces) {}
 
   // The new point on spoke (c, ring[k]) of c's fan, with `candidates` around c.
-  NewPoint Make(uint32_t c, int k, std::span<const uint32_t> candidates) {
+  NewPoint Make(uint32_t c, int k) {
     const Fan& fan = fans_[c];
     const uint32_t p = fan.ring[k];
     const Vec3d pc = cloud_.At(c), pp = cloud_.At(p);
@@ -169,7 +190,7 @@ class SpokeMaker {
       q = MidEdgePoint(pc, pp);
       if (sharp_c) base = p;
     }
-    const LocalSurface& surface = SurfaceAround(base, candidates);
+    const LocalSurface surface = SurfaceAround(base);
     // Projection corrects the stencil by about spoke² / 8R. A fit that moves a point further or
     // tilts it away from its spoke's normals (one-sided beside a crease, across a thin part) is
     // not trusted: then the spoke's midpoint is projected instead, or kept as it is.
@@ -198,12 +219,7 @@ class SpokeMaker {
     return out;
   }
 
-  // Forgets the cached surfaces: a new centre point's spokes follow.
-  void NextCentre() { cached_base_ = kNone; }
-
  private:
-  static constexpr uint32_t kNone = std::numeric_limits<uint32_t>::max();
-
   bool AlongCrease(uint32_t c, uint32_t p) const {
     const Vec3f e = (cloud_.positions[p] - cloud_.positions[c]).normalized();
     return std::abs(e.dot(cloud_.normals[c])) < kAlongCreaseSin &&
@@ -234,36 +250,15 @@ class SpokeMaker {
     return out;
   }
 
-  // The surface fitted to `base` and its nearest candidates on the same face (normals within
-  // about 25°), cached for the spokes of one centre.
-  const LocalSurface& SurfaceAround(uint32_t base, std::span<const uint32_t> candidates) {
-    if (base == cached_base_) return cached_surface_;
-    const Vec3f origin = cloud_.positions[base];
-    const Vec3f normal = cloud_.normals[base];
-    // The nearest, by insertion into a short sorted list (most candidates are rejected at once).
-    near_.clear();
-    for (uint32_t q : candidates) {
-      if (cloud_.normals[q].dot(normal) < kSameSurfaceDot) continue;
-      const std::pair<float, uint32_t> candidate((cloud_.positions[q] - origin).squaredNorm(), q);
-      if (near_.size() == kSurfacePoints && !(candidate < near_.back())) continue;
-      if (near_.size() < kSurfacePoints) near_.push_back(candidate);
-      size_t at = near_.size() - 1;
-      for (; at > 0 && candidate < near_[at - 1]; --at) near_[at] = near_[at - 1];
-      near_[at] = candidate;
-    }
-    fit_points_.clear();
-    for (const auto& [distance2, q] : near_) fit_points_.push_back(cloud_.At(q));
-    cached_surface_ = LocalSurface::Fit(origin.cast<double>(), normal.cast<double>(), fit_points_);
-    cached_base_ = base;
-    return cached_surface_;
+  // The surface fitted around `base` in the fan pass.
+  LocalSurface SurfaceAround(uint32_t base) const {
+    return LocalSurface::FromCoefficients(cloud_.At(base), cloud_.normals[base].cast<double>(),
+                                          surfaces_[base].coefficients.data());
   }
 
   const Cloud& cloud_;
   std::span<const Fan> fans_;
-  uint32_t cached_base_ = kNone;
-  LocalSurface cached_surface_;
-  std::vector<std::pair<float, uint32_t>> near_;
-  std::vector<Vec3d> fit_points_;
+  std::span<const StoredSurface> surfaces_;
 };
 
 Vec3d Extent(std::span<const Vec3f> positions) {
@@ -327,12 +322,14 @@ Status RefineRoundOnce(PointBatch& cloud, int round, double& leaf_side, uint64_t
 
   // Pass 1: every point's fan.
   std::vector<Fan> fans(cloud.size());
+  std::vector<StoredSurface> surfaces(cloud.size());
   struct Scratch {
     std::vector<uint32_t> adjacent, candidates;
     FanBuilder builder;
+    std::vector<Vec3d> fit_points;
   };
   tbb::enumerable_thread_specific<Scratch> scratches([&] {
-    return Scratch{{}, {}, FanBuilder(options.fan)};
+    return Scratch{{}, {}, FanBuilder(options.fan), {}};
   });
   ForLeafChunks(leaves.size(), [&](size_t, size_t begin, size_t end) {
     Scratch& s = scratches.local();
@@ -340,6 +337,7 @@ Status RefineRoundOnce(PointBatch& cloud, int round, double& leaf_side, uint64_t
       around.Gather(static_cast<uint32_t>(i), s.adjacent, s.candidates);
       for (uint32_t c = leaves[i].begin; c < leaves[i].begin + leaves[i].count; ++c) {
         fans[c] = s.builder.Build(c, view.positions, view.normals, view.features, s.candidates);
+        surfaces[c] = FitAround(view, c, s.builder.nearest(), s.fit_points);
       }
     }
   });
@@ -384,18 +382,15 @@ Status RefineRoundOnce(PointBatch& cloud, int round, double& leaf_side, uint64_t
   const auto features = cloud.features().subspan(before);
   std::vector<double> moved((leaves.size() + kChunkLeaves - 1) / kChunkLeaves, 0.0);
   ForLeafChunks(leaves.size(), [&](size_t chunk, size_t begin, size_t end) {
-    Scratch& s = scratches.local();
-    SpokeMaker maker(view, fans);
+    SpokeMaker maker(view, fans, surfaces);
     for (size_t i = begin; i < end; ++i) {
-      around.Gather(static_cast<uint32_t>(i), s.adjacent, s.candidates);
       for (uint32_t c = leaves[i].begin; c < leaves[i].begin + leaves[i].count; ++c) {
-        maker.NextCentre();
         uint64_t e = first_spoke[c];
         for (int k = 0; k < fans[c].size; ++k) {
           if (!MakesSpoke(c, fans[c].ring[k], fans)) continue;
           const uint64_t spoke = e++;
           if (!keep.empty() && !keep[spoke]) continue;
-          const NewPoint made = maker.Make(c, k, s.candidates);
+          const NewPoint made = maker.Make(c, k);
           const uint64_t at = keep.empty() ? spoke : slot[spoke];
           positions[at] = made.position;
           normals[at] = made.normal;

@@ -6,6 +6,9 @@ set -euo pipefail
 cd "$(dirname "$0")/../.."
 cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
 cmake --build build --target pcm_bench pcm_refine_bench >/dev/null
-build/tests/bench/pcm_bench "$@"
+# Each exits 1 when a figure misses its target; run both, then report that.
+status=0
+build/tests/bench/pcm_bench "$@" || status=1
 echo
-build/tests/bench/pcm_refine_bench "$@"
+build/tests/bench/pcm_refine_bench "$@" || status=1
+exit "$status"
