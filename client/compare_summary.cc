@@ -1,5 +1,7 @@
 #include "client/compare_summary.h"
 
+#include "client/grouped.h"
+
 #include <cmath>
 
 #include <fmt/format.h>
@@ -11,15 +13,6 @@ using nlohmann::json;
 
 // A number, or null when it is not finite (JSON has no infinity or NaN).
 json Number(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
-
-std::string Grouped(uint64_t v) {
-  std::string digits = std::to_string(v), out;
-  for (size_t i = 0; i < digits.size(); ++i) {
-    if (i > 0 && (digits.size() - i) % 3 == 0) out += ',';
-    out += digits[i];
-  }
-  return out;
-}
 
 std::string Db(double psnr) { return std::isfinite(psnr) ? fmt::format("{:.2f} dB", psnr) : "inf"; }
 

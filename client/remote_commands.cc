@@ -47,24 +47,27 @@ void AddRemoteFlags(CLI::App& command, RemoteFlags& flags, bool server_required)
       ->capture_default_str();
 }
 
-int RunRemoteSimplify(const std::string& input, const std::string& output,
-                      const SimplifyOptions& options, int threads, bool json,
-                      const RemoteFlags& flags) {
+namespace {
+
+// One remote job as the CLI runs it: `call(remote options, source, sink factory, progress)`
+// streams it; the summary is printed with `json_of` or `text_of`, plus the transfer figures.
+template <typename Call, typename JsonOf, typename TextOf>
+int RunRemoteJob(const char* command, const std::string& input, const std::string& output,
+                 ReadOptions read, bool json, const RemoteFlags& flags, Call call, JsonOf json_of,
+                 TextOf text_of) {
   auto remote = ToRemoteOptions(flags);
   if (!remote.ok()) return Fail(remote.status());
-  auto source = OpenPointFile(input, ReadOptions{.read_normals = false});
+  auto source = OpenPointFile(input, read);
   if (!source.ok()) return Fail(source.status());
   ProgressBar bar(!json);
   SinkFactory open_sink = [&](const std::vector<std::string>& comments) {
     return OpenPlyWriter(output, PlyWriteOptions{{.normals = true, .features = true}, comments});
   };
-  auto result = RemoteSimplify(
-      *remote, **source, options, open_sink, [&](const Progress& p) { bar.Update(p); }, threads);
+  auto result = call(*remote, **source, open_sink, [&](const Progress& p) { bar.Update(p); });
   if (!result.ok()) return Fail(result.status().WithContext(input));
-  const SimplifyJobSummary& summary = result->summary;
   const TransferStats& t = result->transfer;
   if (json) {
-    nlohmann::json j = SummaryJson(summary);
+    nlohmann::json j = json_of(result->summary);
     j["remote"] = {{"server", flags.server},
                    {"bytes_sent", t.bytes_sent},
                    {"bytes_received", t.bytes_received},
@@ -72,47 +75,39 @@ int RunRemoteSimplify(const std::string& input, const std::string& output,
                    {"seconds_total", t.seconds_total}};
     std::cout << j.dump(2) << "\n";
   } else {
-    std::cout << fmt::format("pcm simplify: {} -> {} (on {})\n", input, output, flags.server)
-              << SummaryText(summary)
+    std::cout << fmt::format("pcm {}: {} -> {} (on {})\n", command, input, output, flags.server)
+              << text_of(result->summary)
               << fmt::format("  transfer       {:.2f} s, {:.1f} MB sent, {:.1f} MB received\n",
                              t.seconds_total, t.bytes_sent / 1e6, t.bytes_received / 1e6);
   }
-  if (!summary.stats.target_reached) spdlog::warn("{}", summary.stats.shortfall);
+  if (!result->summary.stats.target_reached) spdlog::warn("{}", result->summary.stats.shortfall);
   return 0;
+}
+
+}  // namespace
+
+int RunRemoteSimplify(const std::string& input, const std::string& output,
+                      const SimplifyOptions& options, int threads, bool json,
+                      const RemoteFlags& flags) {
+  return RunRemoteJob(
+      "simplify", input, output, ReadOptions{.read_normals = false}, json, flags,
+      [&](const RemoteOptions& remote, PointSource& source, const SinkFactory& sink,
+          const auto& progress) {
+        return RemoteSimplify(remote, source, options, sink, progress, threads);
+      },
+      SummaryJson, SummaryText);
 }
 
 int RunRemoteRefine(const std::string& input, const std::string& output,
                     const RefineOptions& options, int threads, bool json,
                     const RemoteFlags& flags) {
-  auto remote = ToRemoteOptions(flags);
-  if (!remote.ok()) return Fail(remote.status());
-  auto source = OpenPointFile(input);
-  if (!source.ok()) return Fail(source.status());
-  ProgressBar bar(!json);
-  SinkFactory open_sink = [&](const std::vector<std::string>& comments) {
-    return OpenPlyWriter(output, PlyWriteOptions{{.normals = true, .features = true}, comments});
-  };
-  auto result = RemoteRefine(
-      *remote, **source, options, open_sink, [&](const Progress& p) { bar.Update(p); }, threads);
-  if (!result.ok()) return Fail(result.status().WithContext(input));
-  const RefineJobSummary& summary = result->summary;
-  const TransferStats& t = result->transfer;
-  if (json) {
-    nlohmann::json j = RefineJson(summary);
-    j["remote"] = {{"server", flags.server},
-                   {"bytes_sent", t.bytes_sent},
-                   {"bytes_received", t.bytes_received},
-                   {"seconds_to_first_chunk", t.seconds_to_first_chunk},
-                   {"seconds_total", t.seconds_total}};
-    std::cout << j.dump(2) << "\n";
-  } else {
-    std::cout << fmt::format("pcm refine: {} -> {} (on {})\n", input, output, flags.server)
-              << RefineText(summary)
-              << fmt::format("  transfer       {:.2f} s, {:.1f} MB sent, {:.1f} MB received\n",
-                             t.seconds_total, t.bytes_sent / 1e6, t.bytes_received / 1e6);
-  }
-  if (!summary.stats.target_reached) spdlog::warn("{}", summary.stats.shortfall);
-  return 0;
+  return RunRemoteJob(
+      "refine", input, output, ReadOptions{}, json, flags,
+      [&](const RemoteOptions& remote, PointSource& source, const SinkFactory& sink,
+          const auto& progress) {
+        return RemoteRefine(remote, source, options, sink, progress, threads);
+      },
+      RefineJson, RefineText);
 }
 
 ServiceCommands::ServiceCommands(CLI::App& app) {

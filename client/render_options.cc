@@ -1,5 +1,7 @@
 #include "client/render_options.h"
 
+#include "client/grouped.h"
+
 #include <algorithm>
 #include <cctype>
 #include <charconv>
@@ -40,15 +42,6 @@ Result<T> ParseName(std::string_view flag, std::string_view text,
   }
   return InvalidArgumentError(std::string(flag) + " '" + std::string(text) + "': expected one of " +
                               allowed);
-}
-
-std::string Grouped(uint64_t value) {
-  std::string digits = std::to_string(value), out;
-  for (size_t i = 0; i < digits.size(); ++i) {
-    if (i > 0 && (digits.size() - i) % 3 == 0) out += ',';
-    out += digits[i];
-  }
-  return out;
 }
 
 }  // namespace

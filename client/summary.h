@@ -5,12 +5,11 @@
 
 #include <nlohmann/json.hpp>
 
+#include "client/grouped.h"
+
 #include "core/pipeline/simplify_job.h"
 
 namespace pcm::client {
-
-// 1234567 -> "1,234,567"
-std::string Grouped(uint64_t v);
 
 nlohmann::json SummaryJson(const SimplifyJobSummary& summary);
 std::string SummaryText(const SimplifyJobSummary& summary);

@@ -1,6 +1,34 @@
 #include "core/base/status.h"
 
+#include <cerrno>
+
 namespace pcm {
+
+StatusCode StatusCodeForErrno(int error_number) {
+  switch (error_number) {
+    case ENOENT:
+      return StatusCode::kNotFound;
+    case EACCES:
+    case EPERM:
+    case EROFS:
+      return StatusCode::kPermissionDenied;
+    case ENOSPC:
+    case EDQUOT:
+    case EFBIG:
+    case EMFILE:
+    case ENFILE:
+    case ENOMEM:
+      return StatusCode::kResourceExhausted;
+    case EISDIR:
+    case ENOTDIR:
+      return StatusCode::kFailedPrecondition;
+    case EIO:
+    case EAGAIN:
+      return StatusCode::kUnavailable;
+    default:
+      return StatusCode::kUnknown;
+  }
+}
 
 const char* StatusCodeName(StatusCode code) {
   switch (code) {

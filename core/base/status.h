@@ -67,6 +67,8 @@ inline Status InternalError(std::string m) { return {StatusCode::kInternal, std:
 inline Status DataLossError(std::string m) { return {StatusCode::kDataLoss, std::move(m)}; }
 inline Status OutOfRangeError(std::string m) { return {StatusCode::kOutOfRange, std::move(m)}; }
 inline Status UnavailableError(std::string m) { return {StatusCode::kUnavailable, std::move(m)}; }
+// The code for a failed system call's errno, chosen as Abseil's ErrnoToStatusCode does.
+StatusCode StatusCodeForErrno(int error_number);
 inline Status PermissionDeniedError(std::string m) {
   return {StatusCode::kPermissionDenied, std::move(m)};
 }

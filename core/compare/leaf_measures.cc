@@ -56,21 +56,6 @@ LeafMeasure Measure(std::span<const Vec3f> points, const LeafFeatures& features,
 
 bool IsFeature(LeafClass c) { return c == LeafClass::kCrease || c == LeafClass::kCorner; }
 
-// As simplification decides for a special leaf (core/simplify/simplify.cc): the crease line or
-// corner apex found around it must run through the leaf itself, within half a cell of one of its
-// points; otherwise the leaf lies on a face beside the feature and is flat.
-bool FeatureCrossesLeaf(const LeafGeometry& g, std::span<const Vec3f> points, double cell_side) {
-  if (g.plane_count < 2) return true;  // classified without planes: nothing to check against
-  double nearest = std::numeric_limits<double>::infinity();
-  for (const Vec3f& p : points) {
-    const Vec3d d = p.cast<double>() - g.anchor;
-    const double off =
-        g.plane_count == 2 ? (d - d.dot(g.direction) * g.direction).norm() : d.norm();
-    nearest = std::min(nearest, off);
-  }
-  return nearest <= 0.5 * cell_side;
-}
-
 }  // namespace
 
 double CreaseAngle(const Plane& a, const Plane& b) {

@@ -162,27 +162,8 @@ void Tally(std::span<const LeafMeasure> original, std::span<const LeafMeasure> t
 }  // namespace
 
 Status ValidateRefinedCompareOptions(const RefinedCompareOptions& options) {
-  if (options.octree.leaf_capacity < 1) {
-    return InvalidArgumentError("leaf capacity " + std::to_string(options.octree.leaf_capacity) +
-                                " must be at least 1");
-  }
-  if (options.octree.max_depth < 1 || options.octree.max_depth > kMaxOctreeDepth) {
-    return InvalidArgumentError("octree depth " + std::to_string(options.octree.max_depth) +
-                                " must be in [1, " + std::to_string(kMaxOctreeDepth) + "]");
-  }
-  const ClassifyOptions& c = options.classify;
-  for (double v : {c.flat_max_l0, c.crease_min_l2, c.corner_min_l0, c.crease_min_ratio}) {
-    if (!(v >= 0 && v <= 1)) {
-      return InvalidArgumentError("classification threshold " + std::to_string(v) +
-                                  " is outside [0, 1]");
-    }
-  }
-  if (!(options.classify.plane_tolerance > 0 && options.classify.plane_tolerance < 1)) {
-    return InvalidArgumentError("plane tolerance " +
-                                std::to_string(options.classify.plane_tolerance) +
-                                " is outside (0, 1)");
-  }
-  return Status::Ok();
+  PCM_RETURN_IF_ERROR(ValidateOctreeOptions(options.octree));
+  return ValidateClassifyOptions(options.classify);
 }
 
 Result<RefinedReport> CompareRefined(std::span<const Vec3f> original, std::span<const Vec3f> test,

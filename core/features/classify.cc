@@ -1,11 +1,27 @@
 #include "core/features/classify.h"
 
+#include <string>
+
 #include <algorithm>
 #include <cmath>
 
 #include "core/geometry/box.h"
 
 namespace pcm {
+
+Status ValidateClassifyOptions(const ClassifyOptions& c) {
+  for (double v : {c.flat_max_l0, c.crease_min_l2, c.corner_min_l0, c.crease_min_ratio}) {
+    if (!(v >= 0 && v <= 1)) {
+      return InvalidArgumentError("classification threshold " + std::to_string(v) +
+                                  " is outside [0, 1]");
+    }
+  }
+  if (!(c.plane_tolerance > 0 && c.plane_tolerance < 1)) {
+    return InvalidArgumentError("plane tolerance " + std::to_string(c.plane_tolerance) +
+                                " is outside (0, 1)");
+  }
+  return Status::Ok();
+}
 
 const char* LeafClassName(LeafClass leaf_class) {
   switch (leaf_class) {

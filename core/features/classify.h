@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <span>
 
+#include "core/base/status.h"
 #include "core/features/pca.h"
 #include "core/features/plane_fit.h"
 
@@ -43,6 +44,9 @@ struct ClassifyOptions {
   // Inlier distance of the plane fit, as a share of the leaf's bounding-box diagonal.
   double plane_tolerance = 0.04;
 };
+
+// INVALID_ARGUMENT naming the threshold or tolerance and what is allowed.
+Status ValidateClassifyOptions(const ClassifyOptions& options);
 
 struct LeafFeatures {
   EigenSystem eigen;

@@ -18,39 +18,9 @@ Status ByteError(const std::string& path, uint64_t offset, const std::string& me
   return InvalidArgumentError(path + ": byte " + std::to_string(offset) + ": " + message);
 }
 
-namespace {
-
-StatusCode CodeForErrno(int error_number) {
-  switch (error_number) {
-    case ENOENT:
-      return StatusCode::kNotFound;
-    case EACCES:
-    case EPERM:
-    case EROFS:
-      return StatusCode::kPermissionDenied;
-    case ENOSPC:
-    case EDQUOT:
-    case EFBIG:
-    case EMFILE:
-    case ENFILE:
-    case ENOMEM:
-      return StatusCode::kResourceExhausted;
-    case EISDIR:
-    case ENOTDIR:
-      return StatusCode::kFailedPrecondition;
-    case EIO:
-    case EAGAIN:
-      return StatusCode::kUnavailable;
-    default:
-      return StatusCode::kUnknown;
-  }
-}
-
-}  // namespace
-
 Status ErrnoError(const std::string& path, const std::string& what, int error_number) {
   std::string reason = std::error_code(error_number, std::generic_category()).message();
-  return Status(CodeForErrno(error_number), path + ": " + what + ": " + reason);
+  return Status(StatusCodeForErrno(error_number), path + ": " + what + ": " + reason);
 }
 
 std::string Quote(std::string_view text) {

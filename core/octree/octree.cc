@@ -3,10 +3,23 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <string>
 
 #include "core/octree/octree_build.h"
 
 namespace pcm {
+
+Status ValidateOctreeOptions(const OctreeOptions& options) {
+  if (options.leaf_capacity < 1) {
+    return InvalidArgumentError("leaf capacity " + std::to_string(options.leaf_capacity) +
+                                " must be at least 1");
+  }
+  if (options.max_depth < 1 || options.max_depth > kMaxOctreeDepth) {
+    return InvalidArgumentError("octree depth " + std::to_string(options.max_depth) +
+                                " must be in [1, " + std::to_string(kMaxOctreeDepth) + "]");
+  }
+  return Status::Ok();
+}
 
 Cube Cube::Around(const Box3f& box, double margin) {
   if (box.IsEmpty()) return Cube{};

@@ -5,6 +5,7 @@
 #include <span>
 #include <vector>
 
+#include "core/base/status.h"
 #include "core/geometry/box.h"
 #include "core/geometry/point_batch.h"
 #include "core/octree/node_key.h"
@@ -20,6 +21,9 @@ struct OctreeOptions {
   // so no point lies on its outer faces (thesis §7.3).
   double margin = 1e-3;
 };
+
+// INVALID_ARGUMENT naming the option and what is allowed.
+Status ValidateOctreeOptions(const OctreeOptions& options);
 
 // The root cube, in double so cell boundaries are exact enough at any depth.
 struct Cube {

@@ -13,37 +13,9 @@ namespace pcm {
 
 namespace {
 
-// The code for a failed system call, chosen as Abseil's ErrnoToStatusCode does (and as
-// core/io's ErrnoError, which is private to io).
-StatusCode CodeForErrno(int error_number) {
-  switch (error_number) {
-    case ENOENT:
-      return StatusCode::kNotFound;
-    case EACCES:
-    case EPERM:
-    case EROFS:
-      return StatusCode::kPermissionDenied;
-    case ENOSPC:
-    case EDQUOT:
-    case EFBIG:
-    case EMFILE:
-    case ENFILE:
-    case ENOMEM:
-      return StatusCode::kResourceExhausted;
-    case EISDIR:
-    case ENOTDIR:
-      return StatusCode::kFailedPrecondition;
-    case EIO:
-    case EAGAIN:
-      return StatusCode::kUnavailable;
-    default:
-      return StatusCode::kUnknown;
-  }
-}
-
 Status ErrnoError(const std::string& path, const std::string& what, int error_number) {
   return Status(
-      CodeForErrno(error_number),
+      StatusCodeForErrno(error_number),
       path + ": " + what + ": " + std::error_code(error_number, std::generic_category()).message());
 }
 

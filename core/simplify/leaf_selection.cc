@@ -79,6 +79,18 @@ LeafGeometry MakeLeafGeometry(const LeafFeatures& features) {
   return g;
 }
 
+bool FeatureCrossesLeaf(const LeafGeometry& g, std::span<const Vec3f> points, double cell_side) {
+  if (g.plane_count < 2) return true;  // classified without planes: nothing to check against
+  double nearest = std::numeric_limits<double>::infinity();
+  for (const Vec3f& p : points) {
+    const Vec3d d = p.cast<double>() - g.anchor;
+    const double off =
+        g.plane_count == 2 ? (d - d.dot(g.direction) * g.direction).norm() : d.norm();
+    nearest = std::min(nearest, off);
+  }
+  return nearest <= 0.5 * cell_side;
+}
+
 uint32_t FlatLeafWeight(double l0, const KeepCounts& counts) {
   return l0 > counts.flat_three_above_l0 ? 3 : l0 > counts.flat_two_above_l0 ? 2 : 1;
 }

@@ -28,6 +28,11 @@ struct LeafGeometry {
 // towards the crease line or apex (outward on convex features); the leaf normal is their sum.
 LeafGeometry MakeLeafGeometry(const LeafFeatures& features);
 
+// Whether the crease line or corner apex found around a special leaf runs through the leaf itself
+// (within half a cell of one of its points); a leaf beside a crease lies on one of its faces.
+bool FeatureCrossesLeaf(const LeafGeometry& geometry, std::span<const Vec3f> points,
+                        double cell_side);
+
 // Appends `keep` points representing the leaf to `out` (which has normals and features), with
 // normals multiplied by `sign`. `points` are the leaf's own points followed by those of special
 // leaves merged into it. Flat: the point nearest the mean, then farthest-point spread. Crease: 2–3

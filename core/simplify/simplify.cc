@@ -126,20 +126,6 @@ float TopZ(std::span<const Vec3f> points) {
   return top;
 }
 
-// Whether the crease line or corner apex found around a special leaf runs through the leaf itself
-// (within half a cell of one of its points); a leaf beside a crease lies on one of its faces.
-bool FeatureCrossesLeaf(const LeafGeometry& g, std::span<const Vec3f> points, double cell_side) {
-  if (g.plane_count < 2) return true;  // classified without planes: nothing to check against
-  double nearest = std::numeric_limits<double>::infinity();
-  for (const Vec3f& p : points) {
-    const Vec3d d = p.cast<double>() - g.anchor;
-    const double off =
-        g.plane_count == 2 ? (d - d.dot(g.direction) * g.direction).norm() : d.norm();
-    nearest = std::min(nearest, off);
-  }
-  return nearest <= 0.5 * cell_side;
-}
-
 template <typename Body>
 void ForEachLeaf(size_t leaves, Body body) {
   tbb::parallel_for(tbb::blocked_range<size_t>(0, leaves, 256), [&](const auto& range) {
@@ -390,26 +376,8 @@ Status ValidateSimplifyOptions(const SimplifyOptions& options) {
   if (options.target_points && *options.target_points == 0) {
     return InvalidArgumentError("target points must be at least 1");
   }
-  if (options.octree.leaf_capacity < 1) {
-    return InvalidArgumentError("leaf capacity " + std::to_string(options.octree.leaf_capacity) +
-                                " must be at least 1");
-  }
-  if (options.octree.max_depth < 1 || options.octree.max_depth > kMaxOctreeDepth) {
-    return InvalidArgumentError("octree depth " + std::to_string(options.octree.max_depth) +
-                                " must be in [1, " + std::to_string(kMaxOctreeDepth) + "]");
-  }
-  const ClassifyOptions& c = options.classify;
-  for (double v : {c.flat_max_l0, c.crease_min_l2, c.corner_min_l0, c.crease_min_ratio}) {
-    if (!(v >= 0 && v <= 1)) {
-      return InvalidArgumentError("classification threshold " + std::to_string(v) +
-                                  " is outside [0, 1]");
-    }
-  }
-  if (!(c.plane_tolerance > 0 && c.plane_tolerance < 1)) {
-    return InvalidArgumentError("plane tolerance " + std::to_string(c.plane_tolerance) +
-                                " is outside (0, 1)");
-  }
-  return Status::Ok();
+  PCM_RETURN_IF_ERROR(ValidateOctreeOptions(options.octree));
+  return ValidateClassifyOptions(options.classify);
 }
 
 LeafClasses ClassifyLeaves(const PointBatch& cloud, const Octree& octree,

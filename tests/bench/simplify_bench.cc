@@ -26,37 +26,13 @@
 #include "core/io/mesh_file.h"
 #include "core/io/point_file.h"
 #include "core/sampling/surface_sampler.h"
+#include "tests/bench/bench_support.h"
 
 namespace {
 
-struct ChildRun {
-  int exit_code = -1;
-  double seconds = 0;
-  long peak_rss_kb = 0;
-};
-
-// Runs argv with stdout redirected to `stdout_path`; waits and collects its resource use.
-ChildRun RunChild(const std::vector<std::string>& args, const std::string& stdout_path) {
-  std::vector<char*> argv;
-  for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-  argv.push_back(nullptr);
-  const auto start = std::chrono::steady_clock::now();
-  std::fflush(stdout);
-  const pid_t pid = fork();
-  if (pid == 0) {
-    if (!freopen(stdout_path.c_str(), "w", stdout)) _exit(127);
-    execv(argv[0], argv.data());
-    _exit(127);
-  }
-  int status = 0;
-  rusage usage{};
-  wait4(pid, &status, 0, &usage);
-  ChildRun run;
-  run.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  run.peak_rss_kb = usage.ru_maxrss;
-  return run;
-}
+using pcm::bench::ChildRun;
+using pcm::bench::ReadText;
+using pcm::bench::RunChild;
 
 // A child started in the background with stdout to a file.
 struct Background {
@@ -75,13 +51,6 @@ Background StartChild(const std::vector<std::string>& args, const std::string& s
     _exit(127);
   }
   return {pid};
-}
-
-std::string ReadText(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
 }
 
 // Waits for `pcm serve` to print its address.
