@@ -43,7 +43,8 @@ struct CloudCommands::CompareArgs {
 };
 
 struct CloudCommands::RenderArgs {
-  std::vector<std::string> files;  // the clouds, then the PNG
+  std::vector<std::string> files;         // the clouds, then the PNG
+  std::vector<std::string> side_by_side;  // --side-by-side A B C: the clouds; files = the PNG
   RenderFlags flags;
 };
 
@@ -114,13 +115,20 @@ int RunCompare(const auto& a) {
 int RunRender(const auto& a) {
   auto options = MakeRenderOptions(a.flags);
   if (!options.ok()) return Fail(options.status());
+  std::vector<std::string> inputs = a.side_by_side;
+  if (inputs.empty()) inputs.assign(a.files.begin(), a.files.end() - 1);
+  if (inputs.empty() || (!a.side_by_side.empty() && a.files.size() != 1)) {
+    return Fail(InvalidArgumentError(
+        "give the clouds and then the PNG (pcm render IN [IN ...] OUT.png), or the PNG and "
+        "--side-by-side A B C"));
+  }
   const std::string& png = a.files.back();
   std::vector<PointBatch> clouds;
   std::vector<std::string> captions;
-  for (size_t i = 0; i + 1 < a.files.size(); ++i) {
-    auto cloud = ReadCloud(a.files[i]);
+  for (const std::string& input : inputs) {
+    auto cloud = ReadCloud(input);
     if (!cloud.ok()) return Fail(cloud.status());
-    captions.push_back(CaptionFor(a.files[i], cloud->size()));
+    captions.push_back(CaptionFor(input, cloud->size()));
     clouds.push_back(std::move(*cloud));
   }
   std::vector<const PointBatch*> panels;
@@ -203,7 +211,13 @@ CloudCommands::CloudCommands(CLI::App& app)
   RenderArgs& v = *render_args_;
   render_ = app.add_subcommand(
       "render", "Draw clouds to a PNG; several inputs are drawn side by side, with captions");
-  render_->add_option("files", v.files, "IN [IN ...] OUT.png")->required()->expected(2, -1);
+  render_->add_option("files", v.files, "IN [IN ...] OUT.png, or OUT.png with --side-by-side")
+      ->required()
+      ->expected(1, -1);
+  render_
+      ->add_option("--side-by-side", v.side_by_side,
+                   "Clouds to draw side by side, one panel each (then FILES is the PNG)")
+      ->expected(1, -1);
   render_->add_option("--color", v.flags.color, "feature, normal or height")->capture_default_str();
   render_->add_option("--size", v.flags.size, "WxH of each panel, in pixels")
       ->capture_default_str();

@@ -111,6 +111,12 @@ TEST(CliTest, RefineCompareRenderRoundTrip) {
   ASSERT_EQ(render.exit_code, 0) << render.out;
   EXPECT_NE(render.out.find("600x150"), std::string::npos) << render.out;
   EXPECT_TRUE(std::filesystem::exists(png));
+  CommandRun panels = Pcm("render " + dir.File("pair.png") + " --side-by-side " + compact + " " +
+                          refined + " --size 100x80");
+  ASSERT_EQ(panels.exit_code, 0) << panels.out;
+  EXPECT_NE(panels.out.find("200x80"), std::string::npos) << panels.out;
+  CommandRun alone = Pcm("render " + dir.File("none.png"));
+  EXPECT_EQ(alone.exit_code, 1) << alone.out;
 }
 
 TEST(CliTest, RefineAndCompareRefuseWhatTheyCannotDo) {
