@@ -139,10 +139,10 @@ TEST(CompareTest, SimplifiedBunnyAtOneMillionPoints) {
   EXPECT_LT(m.normalised.test_to_reference.mean, m.normalised.reference_to_test.mean);
   EXPECT_GT(m.d1.psnr_db, 40);
   EXPECT_GT(m.d2.psnr_db, m.d1.psnr_db);  // sparse samples of a smooth surface: error is tangent
-  EXPECT_LT(r->seconds_total, 10);
 }
 
-// Refined mode at 1 M points against another 1 M sample of the surface, with the mesh: timed.
+// Refined mode at 1 M points against another 1 M sample of the surface, with the mesh (the time
+// is printed; tests/bench measures speed).
 TEST(CompareTest, RefinedModeAtOneMillionPoints) {
   const auto model = testing::SampleModel("bunny.off", 1'000'000, 7);
   const auto other = testing::SampleModel("bunny.off", 1'000'000, 8);
@@ -157,7 +157,6 @@ TEST(CompareTest, RefinedModeAtOneMillionPoints) {
       f.missed[2], 100 * f.total_thesis, 100 * f.total_rms, r->seconds_total, r->seconds_metrics,
       r->seconds_mesh, r->seconds_mode);
   EXPECT_EQ(r->mode, CompareMode::kRefined);
-  EXPECT_LT(r->seconds_total, 15);
   EXPECT_LT(r->mesh->normalised.max, 1e-6);
 }
 

@@ -19,7 +19,8 @@ TEST(SpatialOrderTest, IsAPermutationInMortonOrder) {
   std::vector<uint32_t> identity(points.size());
   std::iota(identity.begin(), identity.end(), 0u);
   EXPECT_EQ(sorted, identity);
-  // Consecutive points are near one another: several times closer on average than in the input order.
+  // Consecutive points are near one another: several times closer on average than in the input
+  // order.
   double step_ordered = 0, step_input = 0;
   for (size_t i = 1; i < points.size(); ++i) {
     step_ordered += (points[order[i]] - points[order[i - 1]]).norm();

@@ -178,10 +178,7 @@ TEST_F(BunnyTest, ThreadCountDoesNotChangeTheImage) {
   EXPECT_TRUE(std::equal(one.pixels().begin(), one.pixels().end(), two.pixels().begin()));
 }
 
-TEST_F(BunnyTest, OneMillionPointsRenderFast) {
-#ifndef NDEBUG
-  GTEST_SKIP() << "timing needs an optimised build";
-#endif
+TEST_F(BunnyTest, OneMillionPointsRender) {
   const PointBatch big = testing::SampleModel("bunny.off", 1'000'000, 9).samples.points.Clone();
   RenderOptions options = Options();
   options.width = 1024;
@@ -191,9 +188,9 @@ TEST_F(BunnyTest, OneMillionPointsRenderFast) {
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   ASSERT_TRUE(image.ok());
+  EXPECT_EQ(image->width(), 1024);
+  // The time is printed for people; tests/bench measures speed (0.10 s on 2 idle cores).
   std::printf("1 M points at 1024 x 1024: %.3f s\n", seconds);
-  // Measured 0.10 s on 2 idle cores, 0.2-0.3 s with the machine shared; loose for sanitizers.
-  EXPECT_LT(seconds, 2.0);
 }
 
 TEST(RenderColourTest, FeaturePaletteWithoutShadingAndHeightRamp) {
