@@ -8,6 +8,7 @@
 #include <tbb/task_arena.h>
 
 #include "client/compare_summary.h"
+#include "client/local_job.h"
 #include "client/progress_bar.h"
 #include "client/refine_summary.h"
 #ifdef PCM_NETWORK
@@ -72,25 +73,12 @@ int RunRefine(auto& a) {
     return RunRemoteRefine(a.input, a.output, options, a.threads, a.json, a.remote);
   }
 #endif
-  auto source = OpenPointFile(a.input);
-  if (!source.ok()) return Fail(source.status());
-  ProgressBar bar(!a.json);
-  JobContext context;
-  context.threads = a.threads;
-  context.on_progress = [&](const Progress& p) { bar.Update(p); };
-  const std::string output = a.output;
-  SinkFactory open_sink = [&](const std::vector<std::string>& comments) {
-    return OpenPlyWriter(output, PlyWriteOptions{{.normals = true, .features = true}, comments});
-  };
-  auto summary = RunRefineJob(**source, open_sink, options, context);
-  if (!summary.ok()) return Fail(summary.status().WithContext(a.input));
-  if (a.json) {
-    std::cout << RefineJson(*summary).dump(2) << "\n";
-  } else {
-    std::cout << fmt::format("pcm refine: {} -> {}\n", a.input, a.output) << RefineText(*summary);
-  }
-  if (!summary->stats.target_reached) spdlog::warn("{}", summary->stats.shortfall);
-  return 0;
+  return RunLocalJob(
+      "refine", a.input, a.output, ReadOptions{}, a.json, a.threads,
+      [&](PointSource& source, const SinkFactory& sink, const JobContext& context) {
+        return RunRefineJob(source, sink, options, context);
+      },
+      RefineJson, RefineText);
 }
 
 int RunCompare(const auto& a) {

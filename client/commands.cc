@@ -9,6 +9,7 @@
 #include <spdlog/spdlog.h>
 
 #include "client/cloud_commands.h"
+#include "client/local_job.h"
 #include "client/progress_bar.h"
 #ifdef PCM_NETWORK
 #include "client/remote_commands.h"
@@ -129,25 +130,13 @@ int RunSimplify(auto& a) {
     return RunRemoteSimplify(a.input, a.output, a.options, a.threads, a.json, a.remote);
   }
 #endif
-  auto source = OpenPointFile(a.input, ReadOptions{.read_normals = false});
-  if (!source.ok()) return Fail(source.status());
-  ProgressBar bar(!a.json);
-  JobContext context;
-  context.threads = a.threads;
-  context.on_progress = [&](const Progress& p) { bar.Update(p); };
-  const std::string output = a.output;
-  SinkFactory open_sink = [&](const std::vector<std::string>& comments) {
-    return OpenPlyWriter(output, PlyWriteOptions{{.normals = true, .features = true}, comments});
-  };
-  auto summary = RunSimplifyJob(**source, open_sink, a.options, context);
-  if (!summary.ok()) return Fail(summary.status().WithContext(a.input));
-  if (a.json) {
-    std::cout << SummaryJson(*summary).dump(2) << "\n";
-  } else {
-    std::cout << fmt::format("pcm simplify: {} -> {}\n", a.input, a.output)
-              << SummaryText(*summary);
-  }
-  if (!summary->stats.target_reached) spdlog::warn("{}", summary->stats.shortfall);
+  const int code = RunLocalJob(
+      "simplify", a.input, a.output, ReadOptions{.read_normals = false}, a.json, a.threads,
+      [&](PointSource& source, const SinkFactory& sink, const JobContext& context) {
+        return RunSimplifyJob(source, sink, a.options, context);
+      },
+      SummaryJson, SummaryText);
+  if (code != 0) return code;
   if (a.report) {
     auto input = ReadCloud(a.input);
     if (!input.ok()) return Fail(input.status());

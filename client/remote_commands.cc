@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include "client/local_job.h"
 #include "client/progress_bar.h"
 #include "client/refine_summary.h"
 #include "client/remote.h"
@@ -60,10 +61,8 @@ int RunRemoteJob(const char* command, const std::string& input, const std::strin
   auto source = OpenPointFile(input, read);
   if (!source.ok()) return Fail(source.status());
   ProgressBar bar(!json);
-  SinkFactory open_sink = [&](const std::vector<std::string>& comments) {
-    return OpenPlyWriter(output, PlyWriteOptions{{.normals = true, .features = true}, comments});
-  };
-  auto result = call(*remote, **source, open_sink, [&](const Progress& p) { bar.Update(p); });
+  auto result =
+      call(*remote, **source, PlySinkTo(output), [&](const Progress& p) { bar.Update(p); });
   if (!result.ok()) return Fail(result.status().WithContext(input));
   const TransferStats& t = result->transfer;
   if (json) {

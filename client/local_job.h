@@ -1,0 +1,53 @@
+// How the CLI runs a job in process: open the input, show progress, write the output as binary
+// PLY, print the summary. Shared by `pcm simplify` and `pcm refine`.
+#pragma once
+
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include "client/progress_bar.h"
+#include "core/io/point_file.h"
+#include "core/pipeline/job.h"
+
+namespace pcm::client {
+
+// The output every job command writes: binary PLY with normals and feature tags.
+inline SinkFactory PlySinkTo(const std::string& output) {
+  return [output](const std::vector<std::string>& comments) {
+    return OpenPlyWriter(output, PlyWriteOptions{{.normals = true, .features = true}, comments});
+  };
+}
+
+// Runs `run(source, sink factory, context)` on `input`, then prints its summary with `json_of`
+// or `text_of` and warns when the target was not reached. Returns the exit code.
+template <typename Run, typename JsonOf, typename TextOf>
+int RunLocalJob(const char* command, const std::string& input, const std::string& output,
+                ReadOptions read, bool json, int threads, Run run, JsonOf json_of, TextOf text_of) {
+  auto source = OpenPointFile(input, read);
+  if (!source.ok()) {
+    spdlog::error("{}", source.status().ToString());
+    return 1;
+  }
+  ProgressBar bar(!json);
+  JobContext context;
+  context.threads = threads;
+  context.on_progress = [&](const Progress& p) { bar.Update(p); };
+  auto summary = run(**source, PlySinkTo(output), context);
+  if (!summary.ok()) {
+    spdlog::error("{}", summary.status().WithContext(input).ToString());
+    return 1;
+  }
+  if (json) {
+    std::cout << json_of(*summary).dump(2) << "\n";
+  } else {
+    std::cout << fmt::format("pcm {}: {} -> {}\n", command, input, output) << text_of(*summary);
+  }
+  if (!summary->stats.target_reached) spdlog::warn("{}", summary->stats.shortfall);
+  return 0;
+}
+
+}  // namespace pcm::client
