@@ -8,7 +8,6 @@ endfunction()
 
 pcm_library(pcm_base SOURCES base/status.cc base/job_context.cc)
 pcm_library(pcm_geometry SOURCES geometry/point_batch.cc geometry/box.cc geometry/kd_tree.cc
-            geometry/hilbert.cc
             DEPS pcm_base Eigen3::Eigen nanoflann::nanoflann)
 pcm_library(pcm_io SOURCES io/file_reader.cc io/format_detect.cc io/io_errors.cc io/mesh_file.cc
             io/mesh_ply.cc io/off_format.cc io/ply_header.cc io/ply_reader.cc io/ply_records.cc

@@ -123,7 +123,6 @@ class Grid {
     }
     return place;
   }
-  uint64_t KeyOf(const Vec3f& p, uint8_t density) const { return Locate(p, density).key; }
 
  private:
   Vec3d origin_;
