@@ -14,6 +14,15 @@ int main(int argc, char** argv) {
   // phases free large arrays that glibc's growing threshold would otherwise keep resident.
   // (Smaller ones, such as the readers' chunks, stay in the heap and are reused.)
   mallopt(M_MMAP_THRESHOLD, 1024 * 1024);
+  // Up to 1 MiB free at the heap's top stays mapped: readers free a chunk and allocate the next
+  // one, and handing each back would fault its pages in again (about 10 µs a page on a VM).
+  mallopt(M_TRIM_THRESHOLD, 1024 * 1024);
+#ifndef PCM_NETWORK
+  // The embedded CLI runs one job on TBB's few workers: one heap for all threads lets each reuse
+  // what the others freed (a worker's own arena kept about 1 MB more resident at the peak). The
+  // server, with gRPC's many threads, keeps glibc's arenas.
+  mallopt(M_ARENA_MAX, 1);
+#endif
   auto logger = spdlog::stderr_color_mt("pcm");
   logger->set_pattern("pcm: %^%l%$: %v");
   spdlog::set_default_logger(logger);

@@ -6,7 +6,7 @@ function(pcm_library name)
   target_link_libraries(${name} PUBLIC ${ARG_DEPS})
 endfunction()
 
-pcm_library(pcm_base SOURCES base/status.cc base/job_context.cc)
+pcm_library(pcm_base SOURCES base/status.cc base/job_context.cc base/prefault.cc)
 pcm_library(pcm_geometry SOURCES geometry/point_batch.cc geometry/box.cc geometry/kd_tree.cc
             DEPS pcm_base Eigen3::Eigen nanoflann::nanoflann)
 pcm_library(pcm_io SOURCES io/file_reader.cc io/format_detect.cc io/io_errors.cc io/mesh_file.cc

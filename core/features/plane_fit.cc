@@ -1,6 +1,7 @@
 #include "core/features/plane_fit.h"
 
 #include <algorithm>
+#include <array>
 #include <cassert>
 #include <cmath>
 #include <limits>
@@ -50,20 +51,25 @@ void Score(std::span<const Vec3f> points, const std::vector<uint32_t>& remaining
   }
 }
 
-// Indices of the `k` points of `remaining` nearest to point `from` (excluding it).
+// Indices of the `k` points of `remaining` nearest to point `from` (excluding it), nearest first
+// (ties: the smaller index). Each distance is computed once, into a sorted list of the best.
 void NearestOf(std::span<const Vec3f> points, const std::vector<uint32_t>& remaining, uint32_t from,
                size_t k, std::vector<uint32_t>& out) {
-  out.clear();
-  for (uint32_t i : remaining) {
-    if (i != from) out.push_back(i);
-  }
-  k = std::min(k, out.size());
+  constexpr size_t kMaxK = 16;
+  assert(k <= kMaxK);
+  std::array<std::pair<float, uint32_t>, kMaxK> best;  // (squared distance, index), ascending
+  size_t size = 0;
   const Vec3f& p = points[from];
-  std::partial_sort(out.begin(), out.begin() + k, out.end(), [&](uint32_t a, uint32_t b) {
-    const float da = (points[a] - p).squaredNorm(), db = (points[b] - p).squaredNorm();
-    return da < db || (da == db && a < b);
-  });
-  out.resize(k);
+  for (uint32_t i : remaining) {
+    if (i == from) continue;
+    const std::pair<float, uint32_t> candidate{(points[i] - p).squaredNorm(), i};
+    if (size == k && !(candidate < best[k - 1])) continue;
+    size_t at = size < k ? size++ : k - 1;
+    for (; at > 0 && candidate < best[at - 1]; --at) best[at] = best[at - 1];
+    best[at] = candidate;
+  }
+  out.resize(size);
+  for (size_t j = 0; j < size; ++j) out[j] = best[j].second;
 }
 
 // RANSAC with local triangles (a random point and two of its nearest neighbours, which lie on

@@ -1,6 +1,9 @@
 #include "core/geometry/point_batch.h"
 
+#include <algorithm>
 #include <utility>
+
+#include "core/base/prefault.h"
 
 namespace pcm {
 
@@ -28,6 +31,22 @@ void PointBatch::Reserve(size_t n) {
   positions_.reserve(n);
   if (has_normals()) normals_.reserve(n);
   if (has_features()) features_.reserve(n);
+}
+
+namespace {
+
+template <typename T>
+void PrefaultNext(std::vector<T>& v, size_t n) {
+  const size_t room = std::min(n, v.capacity() - v.size());
+  PrefaultForWriting(v.data() + v.size(), room * sizeof(T));
+}
+
+}  // namespace
+
+void PointBatch::PrefaultAppend(size_t n) {
+  PrefaultNext(positions_, n);
+  if (has_normals()) PrefaultNext(normals_, n);
+  if (has_features()) PrefaultNext(features_, n);
 }
 
 void PointBatch::Resize(size_t n) {

@@ -55,6 +55,9 @@ class PointBatch {
   std::span<Feature> features() { return features_; }
 
   void Reserve(size_t n);
+  // Maps the pages that the next `n` appended points will take in the reserved capacity (as far
+  // as it reaches) in one call, rather than a page fault per page (PrefaultForWriting).
+  void PrefaultAppend(size_t n);
   // New points get zero normals and flat tags where those attributes exist.
   void Resize(size_t n);
   void Clear();

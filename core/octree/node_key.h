@@ -75,7 +75,12 @@ class NodeKey {
   // of the finest cells) that this node covers: path << 3 * (kMaxOctreeDepth - level). Nodes
   // that do not contain one another have disjoint intervals; sorting such nodes by MortonBegin()
   // puts them in Morton (depth-first, octant 0..7) order, whatever their levels.
-  uint64_t MortonBegin() const { return path() << (3 * (kMaxOctreeDepth - level())); }
+  uint64_t MortonBegin() const {
+    // The sentinel bit 3 * level() shifted up to bit 3 * kMaxOctreeDepth, then cleared: no
+    // division by 3, for the searches that call this in their inner loops.
+    const int shift = 3 * kMaxOctreeDepth + 1 - std::bit_width(value_);
+    return (value_ << shift) ^ (uint64_t{1} << (3 * kMaxOctreeDepth));
+  }
   uint64_t MortonEnd() const { return (path() + 1) << (3 * (kMaxOctreeDepth - level())); }
 
   friend constexpr bool operator==(NodeKey a, NodeKey b) { return a.value_ == b.value_; }

@@ -58,50 +58,46 @@ Octree Octree::Build(PointBatch& points, const Cube& root, const OctreeOptions& 
   Octree tree;
   tree.root_ = root;
   tree.leaves_ = octree_internal::BuildLeaves(points, root, options);
-  tree.leaf_first_codes_.resize(tree.leaves_.size());
-  tree.leaf_levels_.resize(tree.leaves_.size());
-  for (size_t i = 0; i < tree.leaves_.size(); ++i) {
-    tree.leaf_first_codes_[i] = tree.leaves_[i].key.MortonBegin();
-    tree.leaf_levels_[i] = static_cast<uint8_t>(tree.leaves_[i].key.level());
-  }
   return tree;
 }
 
 int64_t Octree::FindLeafContaining(NodeKey key) const {
   const uint64_t code = key.MortonBegin();
-  const auto it = std::upper_bound(leaf_first_codes_.begin(), leaf_first_codes_.end(), code);
-  if (it == leaf_first_codes_.begin()) return -1;
-  const auto i = static_cast<int64_t>(it - leaf_first_codes_.begin()) - 1;
+  const auto it =
+      std::upper_bound(leaves_.begin(), leaves_.end(), code,
+                       [](uint64_t c, const Leaf& l) { return c < l.key.MortonBegin(); });
+  if (it == leaves_.begin()) return -1;
+  const auto i = static_cast<int64_t>(it - leaves_.begin()) - 1;
   const NodeKey leaf = leaves_[i].key;
   return leaf.level() <= key.level() && code < leaf.MortonEnd() ? i : -1;
 }
 
 int64_t Octree::LastLeafAtOrBefore(uint64_t code, uint32_t hint) const {
   // Bracket the answer in [lo, hi) by doubling steps away from the hint, then binary search.
-  const uint64_t* const codes = leaf_first_codes_.data();
-  const auto n = static_cast<int64_t>(leaf_first_codes_.size());
-  int64_t lo;  // codes[lo] <= code, or lo == -1
-  int64_t hi;  // codes[hi] > code, or hi == n
-  if (codes[hint] <= code) {
+  auto codes = [this](int64_t i) { return FirstCode(static_cast<size_t>(i)); };
+  const auto n = static_cast<int64_t>(leaves_.size());
+  int64_t lo;  // codes(lo) <= code, or lo == -1
+  int64_t hi;  // codes(hi) > code, or hi == n
+  if (codes(hint) <= code) {
     lo = hint;
     hi = hint + 1;
-    for (int64_t step = 1; hi < n && codes[hi] <= code; step *= 2) {
+    for (int64_t step = 1; hi < n && codes(hi) <= code; step *= 2) {
       lo = hi;
       hi = std::min(n, hi + step);
     }
   } else {
     hi = hint;
     lo = int64_t{hint} - 1;
-    for (int64_t step = 1; lo >= 0 && codes[lo] > code; step *= 2) {
+    for (int64_t step = 1; lo >= 0 && codes(lo) > code; step *= 2) {
       hi = lo;
       lo = std::max<int64_t>(-1, lo - step);
     }
   }
-  // Branch-free: the last i in (lo, hi) with codes[i] <= code, else lo.
+  // Branch-free: the last i in (lo, hi) with codes(i) <= code, else lo.
   int64_t len = hi - lo - 1;
   while (len > 0) {
     const int64_t half = len / 2;
-    const bool right = codes[lo + 1 + half] <= code;
+    const bool right = codes(lo + 1 + half) <= code;
     lo = right ? lo + 1 + half : lo;
     len = right ? len - half - 1 : half;
   }
@@ -147,7 +143,7 @@ int AdjacentCellCodes(NodeKey key, std::array<uint64_t, 18>& codes) {
 
 void Octree::Neighbours(uint32_t leaf, std::vector<uint32_t>& out) const {
   out.clear();
-  const int level = leaf_levels_[leaf];
+  const int level = LevelOf(leaf);
   std::array<uint64_t, 18> codes;
   const int code_count = AdjacentCellCodes(leaves_[leaf].key, codes);
   // Code intervals learnt so far: found leaves' and empty gaps between leaves. A cell whose
@@ -162,15 +158,14 @@ void Octree::Neighbours(uint32_t leaf, std::vector<uint32_t>& out) const {
     for (int f = 0; f < known_count; ++f) known |= code - known_begin[f] < known_size[f];
     if (known) continue;
     const int64_t i = LastLeafAtOrBefore(code, leaf);
-    const uint64_t begin = i >= 0 ? leaf_first_codes_[i] : 0;
-    const int leaf_level = i >= 0 ? leaf_levels_[i] : 0;
+    const uint64_t begin = i >= 0 ? FirstCode(i) : 0;
+    const int leaf_level = i >= 0 ? LevelOf(i) : 0;
     const uint64_t end = i >= 0 ? begin + (uint64_t{1} << (3 * (kMaxOctreeDepth - leaf_level))) : 0;
     if (code >= end) {
       // [end, next leaf's first code) holds no points.
       const auto next = static_cast<size_t>(i + 1);
       known_begin[known_count] = end;
-      known_size[known_count++] =
-          (next < leaves_.size() ? leaf_first_codes_[next] : ~uint64_t{0}) - end;
+      known_size[known_count++] = (next < leaves_.size() ? FirstCode(next) : ~uint64_t{0}) - end;
     } else if (leaf_level <= level) {
       known_begin[known_count] = begin;
       known_size[known_count++] = end - begin;
@@ -212,7 +207,7 @@ bool NeighbourOfFiner(NodeKey b, int a_level, const Cell& ac) {
 
 void Octree::Adjacent(uint32_t leaf, std::vector<uint32_t>& out) const {
   out.clear();
-  const int level = leaf_levels_[leaf];
+  const int level = LevelOf(leaf);
   const NodeKey key = leaves_[leaf].key;
   std::array<uint64_t, 18> codes;
   const int code_count = AdjacentCellCodes(key, codes);
@@ -231,9 +226,8 @@ void Octree::Adjacent(uint32_t leaf, std::vector<uint32_t>& out) const {
     const int64_t i = LastLeafAtOrBefore(code, hint);
     hint = static_cast<uint32_t>(std::max<int64_t>(i, 0));
     const uint64_t end =
-        i >= 0 ? leaf_first_codes_[i] + (uint64_t{1} << (3 * (kMaxOctreeDepth - leaf_levels_[i])))
-               : 0;
-    if (i >= 0 && leaf_levels_[i] <= level && code < end) {
+        i >= 0 ? FirstCode(i) + (uint64_t{1} << (3 * (kMaxOctreeDepth - LevelOf(i)))) : 0;
+    if (i >= 0 && LevelOf(i) <= level && code < end) {
       // A leaf at this level or coarser covers the adjacent cell.
       out.push_back(static_cast<uint32_t>(i));
       covered_end = end;
@@ -241,20 +235,30 @@ void Octree::Adjacent(uint32_t leaf, std::vector<uint32_t>& out) const {
     }
     if (code >= end) {  // between leaves i and i + 1 there are none
       empty_begin = end;
-      empty_end =
-          static_cast<size_t>(i + 1) < leaves_.size() ? leaf_first_codes_[i + 1] : ~uint64_t{0};
+      empty_end = static_cast<size_t>(i + 1) < leaves_.size() ? FirstCode(i + 1) : ~uint64_t{0};
     }
     // The leaves inside the adjacent cell, when it is subdivided: finer ones starting in
     // [code, code + cell_codes). A finer leaf holding `code` starts at it.
-    size_t j = i >= 0 && leaf_first_codes_[i] >= code ? static_cast<size_t>(i)
-                                                      : static_cast<size_t>(i + 1);
-    for (; j < leaves_.size() && leaf_first_codes_[j] < code + cell_codes; ++j) {
+    size_t j = i >= 0 && FirstCode(i) >= code ? static_cast<size_t>(i) : static_cast<size_t>(i + 1);
+    for (; j < leaves_.size() && FirstCode(j) < code + cell_codes; ++j) {
       if (NeighbourOfFiner(leaves_[j].key, level, cell)) out.push_back(static_cast<uint32_t>(j));
     }
   }
   // A coarser leaf can cover several adjacent cells.
   std::sort(out.begin(), out.end());
   out.erase(std::unique(out.begin(), out.end()), out.end());
+}
+
+void Octree::AdjacentRange(uint32_t begin, uint32_t end, AdjacencyRows& rows) const {
+  rows.first = begin;
+  rows.offsets.assign(1, 0);
+  rows.members.clear();
+  std::vector<uint32_t> row;
+  for (uint32_t leaf = begin; leaf < end; ++leaf) {
+    Adjacent(leaf, row);
+    rows.members.insert(rows.members.end(), row.begin(), row.end());
+    rows.offsets.push_back(static_cast<uint32_t>(rows.members.size()));
+  }
 }
 
 }  // namespace pcm

@@ -55,13 +55,28 @@ struct Leaf {
   uint32_t count = 0;
 };
 
+// The adjacency (Octree::Adjacent) of consecutive leaves [first, first + rows), as compressed
+// rows, for passes that read each row several times without holding the whole tree's.
+struct AdjacencyRows {
+  uint32_t first = 0;
+  std::vector<uint32_t> offsets = {0};  // row k is members[offsets[k], offsets[k + 1])
+  std::vector<uint32_t> members;
+
+  uint32_t rows() const { return static_cast<uint32_t>(offsets.size() - 1); }
+  // REQUIRES: first <= leaf < first + rows().
+  std::span<const uint32_t> Of(uint32_t leaf) const {
+    const uint32_t k = leaf - first;
+    return {members.data() + offsets[k], members.data() + offsets[k + 1]};
+  }
+};
+
 class Octree {
  public:
   // Builds the tree over `points` and reorders them in place (all attributes) so that each
   // leaf's points are contiguous and leaves appear in Morton order (ascending
   // NodeKey::MortonBegin()); empty nodes are never created, so zero points give zero leaves.
   // Deterministic: the result does not depend on the number of threads. Runs in parallel with
-  // TBB. Memory besides the batch: the tree (about 25 bytes a leaf) and, while building, up to
+  // TBB. Memory besides the batch: the tree (16 bytes a leaf) and, while building, up to
   // 2.4 MB of scratch per thread. Time O(N * depth).
   // REQUIRES: points.size() < 2^32, finite positions, 0 <= options.max_depth <= kMaxOctreeDepth.
   static Octree Build(PointBatch& points, const OctreeOptions& options);
@@ -87,18 +102,22 @@ class Octree {
   // The symmetric adjacency: Neighbours(leaf) and the finer leaves b with leaf in Neighbours(b)
   // (a and b are adjacent when either is the other's neighbour). Ascending, without duplicates;
   // replaces the contents of `out`. Computed on demand, so a job holds no adjacency lists:
-  // they would outweigh the tree (about 60 bytes a leaf).
+  // they would outweigh the tree (about 60 bytes a leaf against 16).
   void Adjacent(uint32_t leaf, std::vector<uint32_t>& out) const;
+  // Adjacent() of the leaves [begin, end), replacing the contents of `rows`.
+  // REQUIRES: begin <= end <= leaves().size().
+  void AdjacentRange(uint32_t begin, uint32_t end, AdjacencyRows& rows) const;
 
  private:
   // The last leaf whose first max-depth code is <= code, or -1, by galloping search outward from
   // leaf `hint`: the cost is logarithmic in the distance from the hint.
   int64_t LastLeafAtOrBefore(uint64_t code, uint32_t hint) const;
 
+  uint64_t FirstCode(size_t leaf) const { return leaves_[leaf].key.MortonBegin(); }
+  int LevelOf(size_t leaf) const { return leaves_[leaf].key.level(); }
+
   Cube root_;
-  std::vector<Leaf> leaves_;
-  std::vector<uint64_t> leaf_first_codes_;  // leaves' first max-depth codes, for binary search
-  std::vector<uint8_t> leaf_levels_;        // leaves' levels, to spare decoding keys in searches
+  std::vector<Leaf> leaves_;  // the only per-leaf array: a job may have millions
 };
 
 }  // namespace pcm

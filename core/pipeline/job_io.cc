@@ -18,6 +18,7 @@ Result<PointBatch> ReadAll(PointSource& source, Attributes attributes, const Job
   while (true) {
     PCM_ASSIGN_OR_RETURN(PointBatch chunk, source.Next());
     if (chunk.empty()) break;
+    cloud.PrefaultAppend(chunk.size());
     cloud.AppendAll(chunk);
     if (context.IsCancelled()) return CancelledError("job cancelled while reading its input");
     if (++chunks % 16 == 0) context.Report(Phase::kRead, cloud.size(), total);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cassert>
 #include <cmath>
 #include <numeric>
 
@@ -53,18 +54,6 @@ class LinkQueue {
   int top_ = -1;
 };
 
-// Orientation runs in two levels, so that its first and costly one is parallel: each block of
-// consecutive leaves (a compact region, leaves being in Morton order) is oriented on its own,
-// part by part; then the parts are oriented against one another over the links between blocks.
-constexpr uint32_t kBlockLeaves = 4096;
-
-// A link between leaves of different blocks, a < b.
-struct CrossLink {
-  uint32_t a = 0;
-  uint32_t b = 0;
-  int8_t bucket = 0;
-};
-
 // Prim's algorithm over a graph given by `for_each_link(node, visit(next, bucket, relation))`,
 // where relation (+1 / -1) is how next's orientation follows node's. Nodes are oriented
 // starting from each seed of `seeds` not yet reached; `orient(seed)` gives a seed's own sign.
@@ -111,84 +100,83 @@ int8_t Relation(const LeafFrames& frames, uint32_t a, uint32_t b) {
 
 }  // namespace
 
-std::vector<int8_t> OrientLeaves(const LeafFrames& frames, const Octree& octree) {
-  const uint32_t n = static_cast<uint32_t>(frames.normals.size());
-  const uint32_t blocks = (n + kBlockLeaves - 1) / kBlockLeaves;
-  std::vector<int8_t> sign(n, 0);
-  std::vector<uint32_t> part(n, 0);                        // index into the block's parts
-  std::vector<std::vector<uint32_t>> block_parts(blocks);  // each part's seed, its highest leaf
-  std::vector<std::vector<CrossLink>> block_links(blocks);
-  auto block_of = [](uint32_t leaf) { return leaf / kBlockLeaves; };
+LeafOrienter::LeafOrienter(const LeafFrames& frames)
+    : frames_(frames),
+      leaves_(static_cast<uint32_t>(frames.normals.size())),
+      sign_(leaves_, 0),
+      part_(leaves_, 0),
+      block_parts_((leaves_ + kBlockLeaves - 1) / kBlockLeaves),
+      block_links_(block_parts_.size()) {}
 
-  // Level 1, per block in parallel: Prim inside the block; links leaving it are kept.
-  tbb::parallel_for(uint32_t{0}, blocks, [&](uint32_t block) {
-    const uint32_t begin = block * kBlockLeaves, end = std::min(n, begin + kBlockLeaves);
-    const uint32_t size = end - begin;
-    std::vector<uint32_t> by_height(size);
-    std::iota(by_height.begin(), by_height.end(), 0u);
-    std::stable_sort(by_height.begin(), by_height.end(), [&](uint32_t a, uint32_t b) {
-      return frames.top_z[begin + a] > frames.top_z[begin + b];
-    });
-    std::vector<uint32_t> adjacent;
-    std::vector<CrossLink>& links = block_links[block];
-    auto for_each_link = [&](uint32_t local, auto visit) {
-      const uint32_t leaf = begin + local;
-      octree.Adjacent(leaf, adjacent);
-      for (uint32_t next : adjacent) {
-        const int bucket = BucketOf(LinkScore(frames, leaf, next));
-        if (next >= begin && next < end) {
-          visit(next - begin, bucket, Relation(frames, leaf, next));
-        } else if (leaf < next) {
-          links.push_back({leaf, next, static_cast<int8_t>(bucket)});
-        }
-      }
-    };
-    auto seed_sign = [&](uint32_t local) -> int8_t {
-      return frames.normals[begin + local].z() >= 0 ? 1 : -1;
-    };
-    Propagate(by_height, for_each_link, seed_sign, std::span(sign).subspan(begin, size),
-              std::span(part).subspan(begin, size), &block_parts[block]);
+void LeafOrienter::OrientBlock(uint32_t block, const AdjacencyRows& rows) {
+  const uint32_t begin = BlockBegin(block), end = BlockEnd(block);
+  assert(rows.first == begin && rows.rows() == end - begin);
+  const uint32_t size = end - begin;
+  std::vector<uint32_t> by_height(size);
+  std::iota(by_height.begin(), by_height.end(), 0u);
+  std::stable_sort(by_height.begin(), by_height.end(), [&](uint32_t a, uint32_t b) {
+    return frames_.top_z[begin + a] > frames_.top_z[begin + b];
   });
+  std::vector<CrossLink>& links = block_links_[block];
+  auto for_each_link = [&](uint32_t local, auto visit) {
+    const uint32_t leaf = begin + local;
+    for (uint32_t next : rows.Of(leaf)) {
+      if (next >= begin && next < end) {
+        visit(next - begin, BucketOf(LinkScore(frames_, leaf, next)),
+              Relation(frames_, leaf, next));
+      } else if (leaf < next) {
+        links.push_back({leaf, next});  // scored in Finish, when next's normal is final too
+      }
+    }
+  };
+  auto seed_sign = [&](uint32_t local) -> int8_t {
+    return frames_.normals[begin + local].z() >= 0 ? 1 : -1;
+  };
+  Propagate(by_height, for_each_link, seed_sign, std::span(sign_).subspan(begin, size),
+            std::span(part_).subspan(begin, size), &block_parts_[block]);
+}
 
-  // Level 2: the parts, oriented against one another over the cross-block links.
+std::vector<int8_t> LeafOrienter::Finish() {
+  const uint32_t blocks = this->blocks();
   std::vector<uint32_t> first_part(blocks + 1, 0);
-  for (uint32_t b = 0; b < blocks; ++b) first_part[b + 1] = first_part[b] + block_parts[b].size();
+  for (uint32_t b = 0; b < blocks; ++b) first_part[b + 1] = first_part[b] + block_parts_[b].size();
   const uint32_t parts = first_part[blocks];
-  auto part_of = [&](uint32_t leaf) { return first_part[block_of(leaf)] + part[leaf]; };
+  auto part_of = [&](uint32_t leaf) { return first_part[leaf / kBlockLeaves] + part_[leaf]; };
   struct PartLink {
     uint32_t other;
     int8_t bucket;
     int8_t relation;
   };
   std::vector<uint32_t> offsets(parts + 1, 0);
-  for (const auto& links : block_links) {
+  for (const auto& links : block_links_) {
     for (const CrossLink& l : links) ++offsets[part_of(l.a) + 1], ++offsets[part_of(l.b) + 1];
   }
   for (uint32_t p = 0; p < parts; ++p) offsets[p + 1] += offsets[p];
   std::vector<PartLink> part_links(offsets[parts]);
   {
     std::vector<uint32_t> fill(offsets.begin(), offsets.end() - 1);
-    for (const auto& links : block_links) {
+    for (const auto& links : block_links_) {
       for (const CrossLink& l : links) {
+        const auto bucket = static_cast<int8_t>(BucketOf(LinkScore(frames_, l.a, l.b)));
         const int8_t relation =
-            static_cast<int8_t>(Relation(frames, l.a, l.b) * sign[l.a] * sign[l.b]);
+            static_cast<int8_t>(Relation(frames_, l.a, l.b) * sign_[l.a] * sign_[l.b]);
         const uint32_t pa = part_of(l.a), pb = part_of(l.b);
-        part_links[fill[pa]++] = {pb, l.bucket, relation};
-        part_links[fill[pb]++] = {pa, l.bucket, relation};
+        part_links[fill[pa]++] = {pb, bucket, relation};
+        part_links[fill[pb]++] = {pa, bucket, relation};
       }
     }
   }
-  std::vector<std::vector<CrossLink>>().swap(block_links);
+  std::vector<std::vector<CrossLink>>().swap(block_links_);
   std::vector<uint32_t> seeds(parts);  // parts by their highest leaf, highest first
   std::vector<uint32_t> top_leaf(parts);
   for (uint32_t b = 0; b < blocks; ++b) {
-    for (uint32_t k = 0; k < block_parts[b].size(); ++k) {
-      top_leaf[first_part[b] + k] = b * kBlockLeaves + block_parts[b][k];
+    for (uint32_t k = 0; k < block_parts_[b].size(); ++k) {
+      top_leaf[first_part[b] + k] = b * kBlockLeaves + block_parts_[b][k];
     }
   }
   std::iota(seeds.begin(), seeds.end(), 0u);
   std::stable_sort(seeds.begin(), seeds.end(), [&](uint32_t a, uint32_t b) {
-    return frames.top_z[top_leaf[a]] > frames.top_z[top_leaf[b]];
+    return frames_.top_z[top_leaf[a]] > frames_.top_z[top_leaf[b]];
   });
   std::vector<int8_t> flip(parts, 0);
   auto for_each_link = [&](uint32_t p, auto visit) {
@@ -199,9 +187,21 @@ std::vector<int8_t> OrientLeaves(const LeafFrames& frames, const Octree& octree)
   // A part seeding its connected set keeps its orientation: its top leaf already points to +z.
   Propagate(
       seeds, for_each_link, [](uint32_t) -> int8_t { return 1; }, flip, {}, nullptr);
-  for (uint32_t leaf = 0; leaf < n; ++leaf)
+  std::vector<int8_t> sign = std::move(sign_);
+  for (uint32_t leaf = 0; leaf < leaves_; ++leaf) {
     sign[leaf] = static_cast<int8_t>(sign[leaf] * flip[part_of(leaf)]);
+  }
   return sign;
+}
+
+std::vector<int8_t> OrientLeaves(const LeafFrames& frames, const Octree& octree) {
+  LeafOrienter orienter(frames);
+  tbb::parallel_for(uint32_t{0}, orienter.blocks(), [&](uint32_t block) {
+    AdjacencyRows rows;
+    octree.AdjacentRange(orienter.BlockBegin(block), orienter.BlockEnd(block), rows);
+    orienter.OrientBlock(block, rows);
+  });
+  return orienter.Finish();
 }
 
 }  // namespace pcm

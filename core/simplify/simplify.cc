@@ -92,28 +92,21 @@ struct AnalysisInputs {
   const SimplifyOptions& options;
 };
 
-// Per-thread buffers for analysing a leaf's neighbourhood.
-struct NeighbourhoodScratch {
-  std::vector<uint32_t> adjacent;
-  std::vector<Vec3f> points;
-};
-
-// A special leaf is analysed over its neighbourhood: its points and its neighbours' (§4.4.6,
-// "handled by their neighbours"). Leaves `scratch.adjacent` holding the leaf's adjacent leaves.
+// A special leaf is analysed over its neighbourhood: its points and those of its `adjacent`
+// leaves (§4.4.6, "handled by their neighbours"). `points` is scratch.
 LeafFeatures AnalyzeNeighbourhood(const AnalysisInputs& in, size_t leaf,
-                                  NeighbourhoodScratch& scratch) {
+                                  std::span<const uint32_t> adjacent, std::vector<Vec3f>& points) {
   const auto leaves = in.octree.leaves();
   const auto own = LeafPoints(in.cloud, leaves[leaf]);
-  scratch.points.assign(own.begin(), own.end());
-  in.octree.Adjacent(static_cast<uint32_t>(leaf), scratch.adjacent);
-  for (uint32_t j : scratch.adjacent) {
+  points.assign(own.begin(), own.end());
+  for (uint32_t j : adjacent) {
     const auto theirs = LeafPoints(in.cloud, leaves[j]);
-    scratch.points.insert(scratch.points.end(), theirs.begin(), theirs.end());
+    points.insert(points.end(), theirs.begin(), theirs.end());
   }
   ClassifyOptions classify = in.options.classify;
   classify.special_below = 0;
-  LeafFeatures features = AnalyzeLeaf(scratch.points, classify, LeafSeed(in.options, leaves[leaf]));
-  if (scratch.points.size() < in.options.classify.special_below) {
+  LeafFeatures features = AnalyzeLeaf(points, classify, LeafSeed(in.options, leaves[leaf]));
+  if (points.size() < in.options.classify.special_below) {
     features.leaf_class = LeafClass::kFlat;  // isolated: too few points around to say more
     features.fit.plane_count = 0;
   }
@@ -165,40 +158,54 @@ LeafTable AnalyzeLeaves(const AnalysisInputs& in, GeometryCollector& frames) {
 // Special leaves (thesis §4.4.6): classified by their neighbourhood; a crease or corner one
 // merges into the nearest crease or corner leaf next to it, if any; the others are simplified
 // by their neighbourhood's class from their own points.
-void ResolveSpecialLeaves(const AnalysisInputs& in, LeafTable& table, GeometryCollector& frames) {
-  tbb::enumerable_thread_specific<NeighbourhoodScratch> scratches;
-  ForEachLeaf(in.octree.leaves().size(), [&](size_t i) {
-    LeafSummary& summary = table.summaries[i];
-    if (summary.leaf_class != LeafClass::kSpecial) return;
-    NeighbourhoodScratch& scratch = scratches.local();
-    const LeafFeatures around = AnalyzeNeighbourhood(in, i, scratch);
-    LeafGeometry geometry = MakeLeafGeometry(around);
-    table.normals[i] = geometry.normal.cast<float>();
-    const Leaf& leaf = in.octree.leaves()[i];
-    const auto points = LeafPoints(in.cloud, leaf);
-    const bool feature_inside =
-        FeatureCrossesLeaf(geometry, points, in.octree.root().CellSide(leaf.key.level()));
-    summary.acts_as = feature_inside ? around.leaf_class : LeafClass::kFlat;
-    if (!IsFeature(summary.acts_as)) return;
-    const Vec3f& centroid = table.centroids[i];
-    float nearest = std::numeric_limits<float>::infinity();
-    for (uint32_t j : scratch.adjacent) {
-      if (!IsFeature(table.summaries[j].leaf_class)) continue;  // own class: never special
-      const float d = (table.centroids[j] - centroid).squaredNorm();
-      if (d < nearest) nearest = d, summary.merged_into = j;
-    }
-    if (summary.merged_into == kNone) {
-      geometry.mean = AnalyzePoints(points).mean;  // simplified from its own points
-      frames.Add(static_cast<uint32_t>(i), geometry);
-    }
-  });
+void ResolveSpecialLeaf(const AnalysisInputs& in, size_t i, std::span<const uint32_t> adjacent,
+                        std::vector<Vec3f>& scratch, LeafTable& table, GeometryCollector& frames) {
+  LeafSummary& summary = table.summaries[i];
+  const LeafFeatures around = AnalyzeNeighbourhood(in, i, adjacent, scratch);
+  LeafGeometry geometry = MakeLeafGeometry(around);
+  table.normals[i] = geometry.normal.cast<float>();
+  const Leaf& leaf = in.octree.leaves()[i];
+  const auto points = LeafPoints(in.cloud, leaf);
+  const bool feature_inside =
+      FeatureCrossesLeaf(geometry, points, in.octree.root().CellSide(leaf.key.level()));
+  summary.acts_as = feature_inside ? around.leaf_class : LeafClass::kFlat;
+  if (!IsFeature(summary.acts_as)) return;
+  const Vec3f& centroid = table.centroids[i];
+  float nearest = std::numeric_limits<float>::infinity();
+  for (uint32_t j : adjacent) {
+    if (!IsFeature(table.summaries[j].leaf_class)) continue;  // own class: never special
+    const float d = (table.centroids[j] - centroid).squaredNorm();
+    if (d < nearest) nearest = d, summary.merged_into = j;
+  }
+  if (summary.merged_into == kNone) {
+    geometry.mean = AnalyzePoints(points).mean;  // simplified from its own points
+    frames.Add(static_cast<uint32_t>(i), geometry);
+  }
 }
 
-LeafTable ClassifyAllLeaves(const AnalysisInputs& in) {
+// Classifies every leaf. When `signs` is given, also orients the leaves (LeafOrienter), each
+// block as soon as its special leaves are resolved: both read its adjacency, computed once.
+LeafTable ClassifyAllLeaves(const AnalysisInputs& in, std::vector<int8_t>* signs) {
   GeometryCollector frames;
   LeafTable table = AnalyzeLeaves(in, frames);
-  ResolveSpecialLeaves(in, table, frames);
+  LeafOrienter orienter(LeafFrames{table.normals, table.centroids, table.top_z});
+  struct Scratch {
+    AdjacencyRows rows;
+    std::vector<Vec3f> points;
+  };
+  tbb::enumerable_thread_specific<Scratch> scratches;
+  tbb::parallel_for(uint32_t{0}, orienter.blocks(), [&](uint32_t block) {
+    Scratch& scratch = scratches.local();
+    const uint32_t begin = orienter.BlockBegin(block), end = orienter.BlockEnd(block);
+    in.octree.AdjacentRange(begin, end, scratch.rows);
+    for (uint32_t i = begin; i < end; ++i) {
+      if (table.summaries[i].leaf_class != LeafClass::kSpecial) continue;
+      ResolveSpecialLeaf(in, i, scratch.rows.Of(i), scratch.points, table, frames);
+    }
+    if (signs) orienter.OrientBlock(block, scratch.rows);
+  });
   frames.MoveInto(table);
+  if (signs) *signs = orienter.Finish();
   return table;
 }
 
@@ -382,7 +389,7 @@ Status ValidateSimplifyOptions(const SimplifyOptions& options) {
 
 LeafClasses ClassifyLeaves(const PointBatch& cloud, const Octree& octree,
                            const SimplifyOptions& options) {
-  const LeafTable table = ClassifyAllLeaves(AnalysisInputs{cloud, octree, options});
+  const LeafTable table = ClassifyAllLeaves(AnalysisInputs{cloud, octree, options}, nullptr);
   LeafClasses classes;
   for (const LeafSummary& s : table.summaries) {
     classes.own.push_back(s.leaf_class);
@@ -415,9 +422,8 @@ Result<SimplifyResult> Simplify(PointBatch cloud, const SimplifyOptions& options
   start = Clock::now();
   context.Report(Phase::kAnalyze, 0, octree.leaves().size());
   const AnalysisInputs inputs{cloud, octree, options};
-  LeafTable table = ClassifyAllLeaves(inputs);
-  const std::vector<int8_t> signs =
-      OrientLeaves(LeafFrames{table.normals, table.centroids, table.top_z}, octree);
+  std::vector<int8_t> signs;
+  LeafTable table = ClassifyAllLeaves(inputs, &signs);
   std::vector<Vec3f>().swap(table.centroids);
   std::vector<float>().swap(table.top_z);
   stats.seconds_analyze = SecondsSince(start);

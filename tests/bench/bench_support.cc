@@ -4,6 +4,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <fstream>
@@ -31,6 +32,21 @@ ChildRun RunChild(const std::vector<std::string>& args, const std::string& stdou
   run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   run.peak_rss_kb = usage.ru_maxrss;
   return run;
+}
+
+ChildRun MedianRun(const std::vector<std::string>& args, const std::string& stdout_path, int runs) {
+  std::vector<double> seconds;
+  ChildRun result;
+  for (int i = 0; i < runs; ++i) {
+    const ChildRun run = RunChild(args, stdout_path);
+    if (run.exit_code != 0) return run;
+    seconds.push_back(run.seconds);
+    result.exit_code = 0;
+    result.peak_rss_kb = std::max(result.peak_rss_kb, run.peak_rss_kb);
+  }
+  std::sort(seconds.begin(), seconds.end());
+  result.seconds = seconds[seconds.size() / 2];
+  return result;
 }
 
 std::string ReadText(const std::string& path) {

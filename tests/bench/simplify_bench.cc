@@ -31,8 +31,11 @@
 namespace {
 
 using pcm::bench::ChildRun;
+using pcm::bench::MedianRun;
 using pcm::bench::ReadText;
 using pcm::bench::RunChild;
+
+constexpr int kRuns = 3;
 
 // A child started in the background with stdout to a file.
 struct Background {
@@ -148,8 +151,8 @@ int main(int argc, char** argv) {
   }
   std::printf(
       "pcm simplify --rate 0.1 on the bunny sampled uniformly (binary PLY x y z in, "
-      "binary PLY out), %ld cores\n",
-      sysconf(_SC_NPROCESSORS_ONLN));
+      "binary PLY out), %ld cores; the median of %d runs, with the largest peak memory\n",
+      sysconf(_SC_NPROCESSORS_ONLN), kRuns);
   std::printf("%12s %9s %14s %11s %12s %9s  %s\n", "points", "wall s", "input pts/s", "peak MB",
               "bytes/point", "rate", "targets (>= 2M pts/s, < 3 x 12 B/point)");
   int failures = 0;
@@ -166,8 +169,9 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "could not sample %lu points to %s\n", n, input.c_str());
       return 1;
     }
+    ::sync();  // so that writing the sample back to disk does not overlap the runs
     const ChildRun run =
-        RunChild({PCM_BINARY, "simplify", input, output, "--rate", "0.1", "--json"}, json);
+        MedianRun({PCM_BINARY, "simplify", input, output, "--rate", "0.1", "--json"}, json, kRuns);
     std::ifstream in(json);
     std::stringstream text;
     text << in.rdbuf();

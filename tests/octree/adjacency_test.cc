@@ -74,6 +74,16 @@ void ExpectAdjacencyEquals(const Octree& tree, const std::vector<std::vector<uin
     tree.Adjacent(static_cast<uint32_t>(a), row);
     ASSERT_EQ(row, rows[a]) << "row " << a;
   }
+  // The same rows in compressed form, over a range that starts and ends inside the tree.
+  const auto begin = static_cast<uint32_t>(rows.size() / 3);
+  const auto end = static_cast<uint32_t>(std::min<size_t>(rows.size(), begin + 40));
+  AdjacencyRows range;
+  tree.AdjacentRange(begin, end, range);
+  ASSERT_EQ(range.rows(), end - begin);
+  for (uint32_t a = begin; a < end; ++a) {
+    const auto of = range.Of(a);
+    ASSERT_EQ(std::vector<uint32_t>(of.begin(), of.end()), rows[a]) << "range row " << a;
+  }
 }
 
 // A cloud whose leaves span many levels: a sphere, a plane and a tight cluster.
