@@ -22,4 +22,16 @@ void ReserveForWriting(std::vector<T, Allocator>& v, size_t n) {
   PrefaultForWriting(v.data() + v.size(), (v.capacity() - v.size()) * sizeof(T));
 }
 
+// v.resize(n) and v.assign(n, value), which write every new element, with the pages prefaulted.
+template <typename T, typename Allocator>
+void ResizeForWriting(std::vector<T, Allocator>& v, size_t n) {
+  ReserveForWriting(v, n);
+  v.resize(n);
+}
+template <typename T, typename Allocator>
+void AssignForWriting(std::vector<T, Allocator>& v, size_t n, const T& value) {
+  ReserveForWriting(v, n);
+  v.assign(n, value);
+}
+
 }  // namespace pcm

@@ -50,9 +50,17 @@ void PointBatch::PrefaultAppend(size_t n) {
 }
 
 void PointBatch::Resize(size_t n) {
+  // Growing writes every new element, so prefaulting the pages adds nothing resident.
+  ReserveForWriting(positions_, n);
   positions_.resize(n, Vec3f::Zero());
-  if (has_normals()) normals_.resize(n, Vec3f::Zero());
-  if (has_features()) features_.resize(n, Feature::kFlat);
+  if (has_normals()) {
+    ReserveForWriting(normals_, n);
+    normals_.resize(n, Vec3f::Zero());
+  }
+  if (has_features()) {
+    ReserveForWriting(features_, n);
+    features_.resize(n, Feature::kFlat);
+  }
 }
 
 void PointBatch::Clear() {

@@ -14,6 +14,8 @@
 #include <tuple>
 #include <utility>
 
+#include "core/base/prefault.h"
+
 namespace pcm::octree_internal {
 namespace {
 
@@ -149,7 +151,7 @@ class Builder {
     });
     size_t total = out.size();
     for (const std::vector<Leaf>& child : children) total += child.size();
-    out.reserve(total);  // exactly: the tree's leaves are copied once per large level
+    ReserveForWriting(out, total);  // exactly: leaves are copied once per large level
     for (std::vector<Leaf>& child : children) {
       out.insert(out.end(), child.begin(), child.end());
       std::vector<Leaf>().swap(child);
@@ -163,8 +165,8 @@ class Builder {
     const uint32_t n = end - begin;
     Scratch& s = scratch_.local();
     for (int b = 0; b < 2; ++b) {
-      s.codes[b].resize(std::max<size_t>(s.codes[b].size(), n));
-      s.order[b].resize(std::max<size_t>(s.order[b].size(), n));
+      ResizeForWriting(s.codes[b], std::max<size_t>(s.codes[b].size(), n));
+      ResizeForWriting(s.order[b], std::max<size_t>(s.order[b].size(), n));
     }
     for (uint32_t k = 0; k < n; ++k) {
       const Cell q = Quantize(positions_[begin + k]);
@@ -241,7 +243,7 @@ class Builder {
   template <typename T>
   static void Gather(std::span<T> values, const std::vector<uint32_t>& order,
                      std::vector<T>& buffer) {
-    buffer.resize(std::max(buffer.size(), values.size()));
+    ResizeForWriting(buffer, std::max(buffer.size(), values.size()));
     for (size_t k = 0; k < values.size(); ++k) buffer[k] = values[order[k]];
     std::copy_n(buffer.begin(), values.size(), values.begin());
   }

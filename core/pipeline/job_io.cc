@@ -29,6 +29,8 @@ Result<PointBatch> ReadAll(PointSource& source, Attributes attributes, const Job
 
 Status WriteAll(const PointBatch& points, PointSink& sink, const JobContext& context) {
   PointBatch chunk(points.attributes());
+  chunk.Reserve(std::min(points.size(), kWriteChunkPoints));
+  chunk.PrefaultAppend(kWriteChunkPoints);
   for (size_t begin = 0; begin < points.size(); begin += kWriteChunkPoints) {
     const size_t end = std::min(points.size(), begin + kWriteChunkPoints);
     chunk.Clear();

@@ -13,6 +13,8 @@
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 
+#include "core/base/prefault.h"
+
 namespace pcm {
 namespace {
 
@@ -32,7 +34,7 @@ class CellIndex {
  public:
   void Clear(size_t expected) {
     const size_t capacity = std::max<size_t>(1024, expected + expected / 2 + expected / 10);
-    slots_.assign(capacity, Entry{});
+    AssignForWriting(slots_, capacity, Entry{});
     size_ = 0;
     last_ = Entry{};
   }
@@ -82,7 +84,8 @@ class CellIndex {
   }
   size_t Next(size_t slot) const { return slot + 1 == slots_.size() ? 0 : slot + 1; }
   void Grow() {
-    std::vector<Entry> old(2 * slots_.size());
+    std::vector<Entry> old;
+    AssignForWriting(old, 2 * slots_.size(), Entry{});
     old.swap(slots_);
     for (const Entry& e : old) {
       if (e.key == kNoKey) continue;
@@ -206,8 +209,9 @@ size_t GatherCells(const GridPoints& points, const Grid& grid, size_t expected, 
   if (boxes) {
     boxes->clear();
     members->clear();
-    boxes->reserve(expected);  // not doubling as they grow: about `expected` cells will come
-    members->reserve(expected);
+    // Not doubling as they grow: about `expected` cells will come.
+    ReserveForWriting(*boxes, expected);
+    ReserveForWriting(*members, expected);
   }
   std::mutex merge;
   struct Local {

@@ -10,6 +10,7 @@
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 
+#include "core/base/prefault.h"
 #include "core/base/random.h"
 #include "core/features/pca.h"
 #include "core/simplify/budget.h"
@@ -129,10 +130,10 @@ void ForEachLeaf(size_t leaves, Body body) {
 LeafTable AnalyzeLeaves(const AnalysisInputs& in, GeometryCollector& frames) {
   const auto leaves = in.octree.leaves();
   LeafTable table;
-  table.summaries.resize(leaves.size());
-  table.normals.assign(leaves.size(), Vec3f::UnitZ());
-  table.centroids.resize(leaves.size());
-  table.top_z.resize(leaves.size());
+  ResizeForWriting(table.summaries, leaves.size());
+  AssignForWriting(table.normals, leaves.size(), Vec3f(Vec3f::UnitZ()));
+  ResizeForWriting(table.centroids, leaves.size());
+  ResizeForWriting(table.top_z, leaves.size());
   ForEachLeaf(leaves.size(), [&](size_t i) {
     const auto points = LeafPoints(in.cloud, leaves[i]);
     table.top_z[i] = TopZ(points);
