@@ -1,0 +1,157 @@
+#include "core/tiles/tile_plan.h"
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+#include <iterator>
+
+namespace pcm {
+namespace {
+
+constexpr size_t kPendingLimit = size_t{1} << 20;
+
+uint64_t CodeAtMaxDepth(uint64_t path, int level) {
+  return path << (3 * (kMaxOctreeDepth - level));
+}
+
+}  // namespace
+
+CellCounts::CellCounts(const Cube& root, int level) : root_(root), level_(level) {
+  assert(level >= 0 && level <= kMaxOctreeDepth);
+}
+
+void CellCounts::Add(std::span<const Vec3f> points) {
+  for (const Vec3f& p : points) {
+    pending_.push_back(NodeKey::FromCell(level_, root_.CellOf(p, level_)).path());
+    if (pending_.size() >= kPendingLimit) Flush();
+  }
+  total_ += points.size();
+}
+
+void CellCounts::Merge(const CellCounts& other) {
+  assert(other.level_ == level_);
+  Flush();
+  std::vector<std::pair<uint64_t, uint64_t>> merged;
+  merged.reserve(cells_.size() + other.cells().size());
+  auto a = cells_.begin();
+  const auto theirs = other.cells();
+  auto b = theirs.begin();
+  while (a != cells_.end() || b != theirs.end()) {
+    if (b == theirs.end() || (a != cells_.end() && a->first < b->first)) {
+      merged.push_back(*a++);
+    } else if (a == cells_.end() || b->first < a->first) {
+      merged.push_back(*b++);
+    } else {
+      merged.emplace_back(a->first, a->second + b->second);
+      ++a, ++b;
+    }
+  }
+  cells_ = std::move(merged);
+  total_ += other.total_;
+}
+
+std::span<const std::pair<uint64_t, uint64_t>> CellCounts::cells() const {
+  Flush();
+  return cells_;
+}
+
+void CellCounts::Flush() const {
+  if (pending_.empty()) return;
+  std::sort(pending_.begin(), pending_.end());
+  std::vector<std::pair<uint64_t, uint64_t>> runs;
+  for (size_t i = 0; i < pending_.size();) {
+    size_t j = i;
+    while (j < pending_.size() && pending_[j] == pending_[i]) ++j;
+    runs.emplace_back(pending_[i], j - i);
+    i = j;
+  }
+  pending_.clear();
+  // Fold the runs in: both lists are sorted by path.
+  std::vector<std::pair<uint64_t, uint64_t>> merged;
+  merged.reserve(cells_.size() + runs.size());
+  std::merge(cells_.begin(), cells_.end(), runs.begin(), runs.end(), std::back_inserter(merged));
+  cells_.clear();
+  for (const auto& cell : merged) {
+    if (!cells_.empty() && cells_.back().first == cell.first) {
+      cells_.back().second += cell.second;
+    } else {
+      cells_.push_back(cell);
+    }
+  }
+}
+
+int64_t TilePlan::TileOf(const Cube& root, const Vec3f& p) const {
+  const uint64_t code = CodeAtMaxDepth(
+      NodeKey::FromCell(count_level, root.CellOf(p, count_level)).path(), count_level);
+  const auto it = std::upper_bound(tiles.begin(), tiles.end(), code, [](uint64_t c, const Tile& t) {
+    return c < t.key.MortonBegin();
+  });
+  if (it == tiles.begin()) return -1;
+  const auto i = static_cast<int64_t>(it - tiles.begin()) - 1;
+  return code < tiles[i].key.MortonEnd() ? i : -1;
+}
+
+namespace {
+
+struct Planner {
+  std::span<const std::pair<uint64_t, uint64_t>> cells;
+  std::vector<uint64_t> prefix;  // prefix[i] = points in cells [0, i)
+  int level = 0;
+  uint64_t budget = 0;
+  TilePlan* plan = nullptr;
+
+  // The cells under `node`: [first, last) of the sorted cells, given they lie in [lo, hi).
+  std::pair<size_t, size_t> CellsUnder(NodeKey node, size_t lo, size_t hi) const {
+    const int shift = 3 * (level - node.level());
+    const uint64_t begin = node.path() << shift, end = (node.path() + 1) << shift;
+    auto first = std::lower_bound(cells.begin() + lo, cells.begin() + hi, begin,
+                                  [](const auto& cell, uint64_t v) { return cell.first < v; });
+    auto last = std::lower_bound(first, cells.begin() + hi, end,
+                                 [](const auto& cell, uint64_t v) { return cell.first < v; });
+    return {static_cast<size_t>(first - cells.begin()), static_cast<size_t>(last - cells.begin())};
+  }
+
+  void Split(NodeKey node, size_t lo, size_t hi) {
+    const uint64_t points = prefix[hi] - prefix[lo];
+    if (points == 0) return;
+    if (points <= budget || node.level() == level) {
+      plan->tiles.push_back(Tile{node, points});
+      plan->oversized += points > budget;
+      return;
+    }
+    for (int octant = 0; octant < 8; ++octant) {
+      const NodeKey child = node.Child(octant);
+      const auto [first, last] = CellsUnder(child, lo, hi);
+      Split(child, first, last);
+    }
+  }
+};
+
+}  // namespace
+
+TilePlan PlanTiles(const CellCounts& counts, uint64_t budget) {
+  assert(budget >= 1);
+  TilePlan plan;
+  plan.count_level = counts.level();
+  Planner planner;
+  planner.cells = counts.cells();
+  planner.level = counts.level();
+  planner.budget = budget;
+  planner.plan = &plan;
+  planner.prefix.assign(planner.cells.size() + 1, 0);
+  for (size_t i = 0; i < planner.cells.size(); ++i) {
+    planner.prefix[i + 1] = planner.prefix[i] + planner.cells[i].second;
+  }
+  planner.Split(NodeKey(), 0, planner.cells.size());
+  return plan;
+}
+
+int CountLevelFor(uint64_t points, uint64_t budget) {
+  // A surface occupies about 4^level cells of a level.
+  const double cells =
+      16.0 * static_cast<double>(points) / static_cast<double>(std::max<uint64_t>(budget, 1));
+  const int level = static_cast<int>(std::ceil(std::log(std::max(cells, 1.0)) / std::log(4.0)));
+  return std::clamp(level, 1, 10);
+}
+
+}  // namespace pcm

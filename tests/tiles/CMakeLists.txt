@@ -1,0 +1,1 @@
+pcm_test(tiles_test SOURCES tile_plan_test.cc DEPS pcm_tiles)
