@@ -50,6 +50,7 @@ Result<PointBatch> PlyPointSource::NextChunk() {
   }
   if (vertices_.done()) return PointBatch(info_.attributes);
   PCM_ASSIGN_OR_RETURN(PointBatch chunk, vertices_.ReadChunk(*file_, chunk_points_));
+  info_.origin = vertices_.origin();
   if (vertices_.done() && vertex_index_ + 1 == header_.elements.size()) {
     PCM_RETURN_IF_ERROR(CheckNothingFollows(*file_, header_,
                                             "the " + std::to_string(vertices_.count()) +

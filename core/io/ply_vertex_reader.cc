@@ -5,6 +5,7 @@
 #include <cstdio>
 
 #include "core/io/io_errors.h"
+#include "core/io/origin.h"
 #include "core/io/ply_records.h"
 #include "core/io/text_fields.h"
 
@@ -109,6 +110,11 @@ Result<PointBatch> PlyVertexReader::ReadChunk(FileReader& file, size_t max_point
   return batch;
 }
 
+void PlyVertexReader::FixOrigin(const Vec3d& first) {
+  origin_ = OriginFor(first);
+  origin_fixed_ = true;
+}
+
 Status PlyVertexReader::TruncatedError(const FileReader& file, size_t points_in_chunk) const {
   return TruncatedAt(file, "the file ends after " + std::to_string(points_read_ + points_in_chunk) +
                                " of " + std::to_string(element_.count) + " declared points");
@@ -121,6 +127,13 @@ Status PlyVertexReader::DecodeFixed(FileReader& file, PointBatch& batch) {
     PCM_RETURN_IF_ERROR(file.Fill(record_size));
     if (file.available() < record_size) return TruncatedError(file, done);
     size_t n = std::min(batch.size() - done, file.available() / record_size);
+    if (!origin_fixed_) {
+      Vec3d first;
+      for (int axis = kX; axis <= kZ; ++axis) {
+        first[axis] = LoadScalar(file.data() + slots_[axis].offset, slots_[axis].type, swap_);
+      }
+      FixOrigin(first);
+    }
     PCM_RETURN_IF_ERROR(swap_ ? DecodeBlock<true>(file.data(), file.offset(), done, n, batch)
                               : DecodeBlock<false>(file.data(), file.offset(), done, n, batch));
     file.Consume(n * record_size);
@@ -134,7 +147,17 @@ namespace {
 // Decodes three consecutive fields (x y z or nx ny nz) of n fixed-size records into out.
 template <bool kSwap, typename Slot>
 void DecodeTriples(const uint8_t* records, size_t record_size, size_t n, const Slot* slots,
-                   Vec3f* out) {
+                   Vec3f* out, const Vec3d& origin = Vec3d::Zero()) {
+  if (origin != Vec3d::Zero()) {  // offsets from the origin, computed in double
+    const uint8_t* p = records;
+    for (size_t i = 0; i < n; ++i, p += record_size) {
+      for (int axis = 0; axis < 3; ++axis) {
+        out[i][axis] = NarrowToFloat(LoadAsDouble<kSwap>(p + slots[axis].offset, slots[axis].type) -
+                                     origin[axis]);
+      }
+    }
+    return;
+  }
   bool packed_floats =
       !kSwap && slots[0].type == PlyScalar::kFloat32 && slots[1].type == PlyScalar::kFloat32 &&
       slots[2].type == PlyScalar::kFloat32 && slots[1].offset == slots[0].offset + 4 &&
@@ -162,7 +185,7 @@ Status PlyVertexReader::DecodeBlock(const uint8_t* records, uint64_t base_offset
                                     size_t n, PointBatch& batch) const {
   const size_t record_size = *record_size_;
   Vec3f* positions = batch.positions().data() + first;
-  DecodeTriples<kSwap>(records, record_size, n, &slots_[kX], positions);
+  DecodeTriples<kSwap>(records, record_size, n, &slots_[kX], positions, origin_);
   for (size_t i = 0; i < n; ++i) {
     if (positions[i].allFinite()) [[likely]]
       continue;
@@ -194,7 +217,7 @@ Status PlyVertexReader::Store(const FieldValues& values, size_t i, PointBatch& b
   uint64_t point = points_read_ + i;
   Vec3f& position = batch.positions()[i];
   for (int axis = kX; axis <= kZ; ++axis) {
-    position[axis] = NarrowToFloat(values[axis]);
+    position[axis] = NarrowToFloat(values[axis] - origin_[axis]);
     if (!std::isfinite(position[axis])) {
       return where(axis, CoordinateProblem(point, axis, position[axis]));
     }
@@ -235,6 +258,7 @@ Status PlyVertexReader::DecodeVariable(FileReader& file, PointBatch& batch) {
       }
       file.Consume(size);
     }
+    if (!origin_fixed_) FixOrigin(Vec3d(values[kX], values[kY], values[kZ]));
     PCM_RETURN_IF_ERROR(Store(values, i, batch, [&](int f, const std::string& message) {
       return ByteError(path_, offsets[f], message);
     }));
@@ -298,6 +322,7 @@ Status PlyVertexReader::DecodeAscii(FileReader& file, PointBatch& batch) {
                    std::to_string(element_.count) + " declared points");
     }
     PCM_ASSIGN_OR_RETURN(FieldValues values, ParseAsciiRecord(file, *line, points_read_ + i));
+    if (!origin_fixed_) FixOrigin(Vec3d(values[kX], values[kY], values[kZ]));
     PCM_RETURN_IF_ERROR(
         Store(values, i, batch, [&](int, const std::string& message) { return error(message); }));
   }

@@ -27,6 +27,8 @@ class PlyVertexReader {
   Attributes attributes() const { return attributes_; }
   uint64_t count() const { return element_.count; }
   bool done() const { return points_read_ == element_.count; }
+  // The origin positions are offsets from (core/io/origin.h), fixed by the first point read.
+  const Vec3d& origin() const { return origin_; }
 
   // Decodes the next min(max_points, remaining) points from `file`, positioned at the next
   // vertex record. Errors name the byte offset or line, and the point index.
@@ -51,6 +53,8 @@ class PlyVertexReader {
   Status DecodeBlock(const uint8_t* records, uint64_t base_offset, size_t first, size_t n,
                      PointBatch& batch) const;
   Status DecodeVariable(FileReader& file, PointBatch& batch);
+  // Fixes origin_ from the first point's coordinates, once.
+  void FixOrigin(const Vec3d& first);
   Status DecodeAscii(FileReader& file, PointBatch& batch);
   Result<FieldValues> ParseAsciiRecord(const FileReader& file, std::string_view line,
                                        uint64_t point) const;
@@ -69,6 +73,8 @@ class PlyVertexReader {
   std::vector<int> property_field_;    // per property: the Field it feeds, or -1
   std::optional<size_t> record_size_;  // binary records without lists
   uint64_t points_read_ = 0;
+  Vec3d origin_ = Vec3d::Zero();
+  bool origin_fixed_ = false;
 };
 
 // "point index 12: non-finite coordinate x = nan ...", or "" when the value is allowed.

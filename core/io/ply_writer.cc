@@ -44,6 +44,14 @@ inline uint8_t* PutFloat(uint8_t* out, float value) {
   return out + sizeof(bits);
 }
 
+// Appends a double as 8 little-endian bytes.
+inline uint8_t* PutDouble(uint8_t* out, double value) {
+  uint64_t bits = std::bit_cast<uint64_t>(value);
+  if constexpr (std::endian::native == std::endian::big) bits = __builtin_bswap64(bits);
+  std::memcpy(out, &bits, sizeof(bits));
+  return out + sizeof(bits);
+}
+
 class PlyWriter final : public PointSink {
  public:
   PlyWriter(std::string path, std::string temp_path, UniqueFd fd, PlyWriteOptions options)
@@ -51,7 +59,8 @@ class PlyWriter final : public PointSink {
         temp_path_(std::move(temp_path)),
         fd_(std::move(fd)),
         options_(std::move(options)),
-        record_size_(12 + (options_.attributes.normals ? 12 : 0) +
+        doubles_(options_.origin != Vec3d::Zero()),
+        record_size_((doubles_ ? 24 : 12) + (options_.attributes.normals ? 12 : 0) +
                      (options_.attributes.features ? 1 : 0)) {
     std::string header = Header(0);
     buffer_.resize(std::max(kBufferSize, header.size()));
@@ -83,6 +92,7 @@ class PlyWriter final : public PointSink {
   std::string temp_path_;
   UniqueFd fd_;
   PlyWriteOptions options_;
+  bool doubles_;  // positions as double x y z: origin + offset
   size_t record_size_;
   std::vector<uint8_t> buffer_;  // kBufferSize bytes (more only for a huge header)
   size_t used_ = 0;
@@ -96,7 +106,8 @@ std::string PlyWriter::Header(uint64_t count) const {
   std::string header = "ply\nformat binary_little_endian 1.0\n";
   for (const std::string& comment : options_.comments) header += "comment " + comment + "\n";
   header += "element vertex " + count_text + "\n";
-  header += "property float x\nproperty float y\nproperty float z\n";
+  header += doubles_ ? "property double x\nproperty double y\nproperty double z\n"
+                     : "property float x\nproperty float y\nproperty float z\n";
   if (options_.attributes.normals) {
     header += "property float nx\nproperty float ny\nproperty float nz\n";
   }
@@ -133,7 +144,13 @@ Status PlyWriter::Write(const PointBatch& chunk) {
   for (size_t i = 0; i < positions.size(); ++i) {
     if (used_ + record_size_ > buffer_.size()) PCM_RETURN_IF_ERROR(Flush());
     uint8_t* out = buffer_.data() + used_;
-    for (int axis = 0; axis < 3; ++axis) out = PutFloat(out, positions[i][axis]);
+    if (doubles_) {
+      for (int axis = 0; axis < 3; ++axis) {
+        out = PutDouble(out, options_.origin[axis] + double{positions[i][axis]});
+      }
+    } else {
+      for (int axis = 0; axis < 3; ++axis) out = PutFloat(out, positions[i][axis]);
+    }
     if (options_.attributes.normals) {
       for (int axis = 0; axis < 3; ++axis) out = PutFloat(out, normals[i][axis]);
     }

@@ -8,6 +8,7 @@
 #include "core/io/file_reader.h"
 #include "core/io/format_detect.h"
 #include "core/io/io_errors.h"
+#include "core/io/origin.h"
 #include "core/io/readers.h"
 
 namespace pcm {
@@ -56,7 +57,8 @@ Result<std::unique_ptr<PointSource>> OpenPointFile(const std::string& path,
   return io_internal::OpenXyzSource(std::move(file), options);
 }
 
-Result<PointBatch> ReadPointFile(const std::string& path, const ReadOptions& options) {
+Result<PointBatch> ReadPointFile(const std::string& path, const ReadOptions& options,
+                                 Vec3d* origin) {
   PCM_ASSIGN_OR_RETURN(std::unique_ptr<PointSource> source, OpenPointFile(path, options));
   PointBatch all(source->info().attributes);
   if (source->info().point_count.has_value()) {
@@ -67,6 +69,14 @@ Result<PointBatch> ReadPointFile(const std::string& path, const ReadOptions& opt
     PCM_ASSIGN_OR_RETURN(PointBatch chunk, source->Next());
     if (chunk.empty()) break;
     all.AppendAll(chunk);
+  }
+  const Vec3d& found = source->info().origin;
+  if (origin != nullptr) {
+    *origin = found;
+  } else if (found != Vec3d::Zero()) {
+    return FailedPreconditionError(path + ": coordinates beyond ±" +
+                                   std::to_string(int(kPlainCoordinateLimit)) +
+                                   " are read as offsets from an origin; this reader drops it");
   }
   return all;
 }

@@ -37,6 +37,9 @@ Result<std::unique_ptr<PointSource>> OpenPointFile(const std::string& path,
 struct PlyWriteOptions {
   Attributes attributes;              // writes x y z, then nx ny nz and uchar feature when set
   std::vector<std::string> comments;  // header comments, one line each
+  // Added to every position, which is then written as double x y z (core/io/origin.h); the zero
+  // origin writes float x y z.
+  Vec3d origin = Vec3d::Zero();
 };
 
 // Opens a sink that writes binary little-endian PLY to `path`. Data goes to a temporary file
@@ -54,8 +57,11 @@ struct PlyWriteOptions {
 Result<std::unique_ptr<PointSink>> OpenPlyWriter(const std::string& path,
                                                  const PlyWriteOptions& options);
 
-// Reads a whole file into one batch (tests and small clouds).
-Result<PointBatch> ReadPointFile(const std::string& path, const ReadOptions& options = {});
+// Reads a whole file into one batch (tests and small clouds). Positions are offsets from the
+// file's origin (core/io/origin.h), stored in *origin when given; without `origin`, a file
+// whose origin is not zero is FAILED_PRECONDITION rather than a silently shifted cloud.
+Result<PointBatch> ReadPointFile(const std::string& path, const ReadOptions& options = {},
+                                 Vec3d* origin = nullptr);
 
 // Writes a whole batch as binary PLY with the batch's own attributes.
 Status WritePlyFile(const std::string& path, const PointBatch& points,

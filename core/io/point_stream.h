@@ -17,6 +17,9 @@ struct CloudInfo {
   Attributes attributes;                // what Next() delivers (after ReadOptions are applied)
   std::optional<uint64_t> point_count;  // declared count, when the format has one
   std::vector<std::string> comments;    // PLY header comments, without the "comment " prefix
+  // Positions are offsets from this (core/io/origin.h): zero unless the coordinates are large.
+  // File readers fix it when they read the first point, so it is final after the first Next().
+  Vec3d origin = Vec3d::Zero();
 };
 
 class PointSource {

@@ -1,5 +1,7 @@
 #include "core/io/text_fields.h"
 
+#include <type_traits>
+
 #include <fast_float/fast_float.h>
 
 #include <charconv>
@@ -59,12 +61,20 @@ std::optional<int64_t> ParseInt(std::string_view field) {
   return value;
 }
 
-FloatFields ParseFloatFields(std::string_view line, bool commas_separate, std::span<float> out) {
+namespace {
+
+template <typename T>
+FloatFields ParseFields(std::string_view line, bool commas_separate, std::span<T> out) {
   FloatFields result;
   FieldScanner scanner(line, commas_separate);
   for (std::string_view field = scanner.Next(); !field.empty(); field = scanner.Next()) {
     if (result.count < out.size()) {
-      std::optional<float> value = ParseFloat(field);
+      std::optional<T> value;
+      if constexpr (std::is_same_v<T, float>) {
+        value = ParseFloat(field);
+      } else {
+        value = ParseDouble(field);
+      }
       if (value.has_value()) {
         out[result.count] = *value;
       } else if (result.bad.empty()) {
@@ -75,6 +85,16 @@ FloatFields ParseFloatFields(std::string_view line, bool commas_separate, std::s
     ++result.count;
   }
   return result;
+}
+
+}  // namespace
+
+FloatFields ParseFloatFields(std::string_view line, bool commas_separate, std::span<float> out) {
+  return ParseFields(line, commas_separate, out);
+}
+
+FloatFields ParseFloatFields(std::string_view line, bool commas_separate, std::span<double> out) {
+  return ParseFields(line, commas_separate, out);
 }
 
 bool IsBlank(std::string_view line) { return TrimLeft(line).empty(); }

@@ -44,6 +44,7 @@ struct FloatFields {
   size_t bad_column = 0;  // its 1-based column, when bad is set
 };
 FloatFields ParseFloatFields(std::string_view line, bool commas_separate, std::span<float> out);
+FloatFields ParseFloatFields(std::string_view line, bool commas_separate, std::span<double> out);
 
 // True for a line with nothing but whitespace.
 bool IsBlank(std::string_view line);

@@ -7,6 +7,8 @@
 
 #include "core/io/io_errors.h"
 #include "core/io/off_format.h"
+#include "core/io/origin.h"
+#include "core/io/ply_records.h"
 #include "core/io/ply_vertex_reader.h"
 #include "core/io/readers.h"
 #include "core/io/text_fields.h"
@@ -37,7 +39,7 @@ class XyzSource final : public ChunkedSource {
   uint64_t points_read_ = 0;
   bool pending_ = false;  // values_ holds the first line, not yet delivered
   bool at_end_ = false;
-  std::array<float, 6> values_{};
+  std::array<double, 6> values_{};  // x y z as read; offsets from info_.origin are stored
 };
 
 Status XyzSource::Start(bool read_normals) {
@@ -54,6 +56,7 @@ Status XyzSource::Start(bool read_normals) {
   }
   columns_ = fields.count;
   PCM_RETURN_IF_ERROR(ParseLine(*line));
+  info_.origin = OriginFor(Vec3d(values_[0], values_[1], values_[2]));
   pending_ = true;
   info_.format = "xyz";
   info_.attributes.normals = columns_ == 6 && read_normals;
@@ -76,8 +79,9 @@ Status XyzSource::ParseLine(std::string_view line) {
                  std::to_string(first_line_) + ")");
   }
   for (int axis = 0; axis < 3; ++axis) {
-    if (!std::isfinite(values_[axis])) {
-      return error(CoordinateProblem(points_read_, axis, values_[axis]));
+    const float offset = NarrowToFloat(values_[axis] - info_.origin[axis]);
+    if (!std::isfinite(offset)) {
+      return error(CoordinateProblem(points_read_, axis, offset));
     }
   }
   return Status::Ok();
@@ -98,9 +102,10 @@ Result<PointBatch> XyzSource::NextChunk() {
       PCM_RETURN_IF_ERROR(ParseLine(*line));
     }
     pending_ = false;
-    Vec3f position(values_[0], values_[1], values_[2]);
+    const Vec3f position = (Vec3d(values_[0], values_[1], values_[2]) - info_.origin).cast<float>();
     if (info_.attributes.normals) {
-      batch.Append(position, Vec3f(values_[3], values_[4], values_[5]));
+      batch.Append(position, Vec3f(NarrowToFloat(values_[3]), NarrowToFloat(values_[4]),
+                                   NarrowToFloat(values_[5])));
     } else {
       batch.Append(position);
     }

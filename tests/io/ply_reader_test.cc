@@ -216,10 +216,14 @@ TEST(PlyReaderTest, SkipsElementsBeforeVertexWithListsInBinary) {
             "element vertex 1\nproperty double x\nproperty double y\nproperty double z\n"
             "end_header\n" +
                 body.body());
-  Result<PointBatch> read = ReadPointFile(path);
+  // z is far beyond float's millimetre range: it becomes the origin, the offset 0.
+  EXPECT_EQ(ReadPointFile(path).status().code(), StatusCode::kFailedPrecondition);
+  Vec3d origin;
+  Result<PointBatch> read = ReadPointFile(path, {}, &origin);
   ASSERT_TRUE(read.ok()) << read.status().ToString();
   ASSERT_EQ(read->size(), 1u);
-  EXPECT_EQ(read->positions()[0], Vec3f(1.25f, -2.5f, 1e30f));
+  EXPECT_EQ(origin, Vec3d(0, 0, 1e30));
+  EXPECT_EQ(read->positions()[0], Vec3f(1.25f, -2.5f, 0));
 }
 
 TEST(PlyReaderTest, AcceptsSizedTypeNamesAndCrlfHeader) {
@@ -233,9 +237,11 @@ TEST(PlyReaderTest, AcceptsSizedTypeNamesAndCrlfHeader) {
             "ply\r\nformat binary_little_endian 1.0\r\nelement vertex 1\r\n"
             "property int16 x\r\nproperty uint16 y\r\nproperty int8 z\r\nend_header\n" +
                 body.body());
-  Result<PointBatch> read = ReadPointFile(path);
+  Vec3d origin;
+  Result<PointBatch> read = ReadPointFile(path, {}, &origin);
   ASSERT_TRUE(read.ok()) << read.status().ToString();
-  EXPECT_EQ(read->positions()[0], Vec3f(-7, 65535, -128));
+  EXPECT_EQ(origin, Vec3d(0, 65535, 0));
+  EXPECT_EQ(read->positions()[0], Vec3f(-7, 0, -128));
 }
 
 }  // namespace
