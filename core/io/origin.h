@@ -14,16 +14,15 @@ namespace pcm {
 // coordinates are kept as they are.
 inline constexpr double kPlainCoordinateLimit = 4096;
 
-// The origin for a cloud whose first point is `first`: per axis 0 when |coordinate| is below
-// kPlainCoordinateLimit (or not finite), else the coordinate rounded to a whole unit. Clouds of
-// ordinary coordinates get the zero origin and are read and written exactly as before.
+// The origin for a cloud whose first point is `first`: zero when every coordinate is below
+// kPlainCoordinateLimit in magnitude (or one is not finite), so clouds of ordinary coordinates
+// are read and written exactly as before; else `first` rounded to whole units on every axis, so
+// that a cloud moved by whole units has the same offsets (and so the same results) as before.
 inline Vec3d OriginFor(const Vec3d& first) {
-  Vec3d origin = Vec3d::Zero();
-  for (int axis = 0; axis < 3; ++axis) {
-    const double v = first[axis];
-    if (std::isfinite(v) && std::abs(v) >= kPlainCoordinateLimit) origin[axis] = std::round(v);
+  if (!first.allFinite() || first.cwiseAbs().maxCoeff() < kPlainCoordinateLimit) {
+    return Vec3d::Zero();
   }
-  return origin;
+  return first.array().round().matrix();
 }
 
 }  // namespace pcm

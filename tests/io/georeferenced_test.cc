@@ -38,7 +38,7 @@ void ExpectWithin(const std::vector<Vec3d>& truth, const PointBatch& read, const
 
 TEST(GeoreferencedTest, OriginIsZeroForOrdinaryCoordinates) {
   EXPECT_EQ(OriginFor(Vec3d(1, -4095, 0.5)), Vec3d::Zero());
-  EXPECT_EQ(OriginFor(Vec3d(500'000.6, -4'500'000.4, 100)), Vec3d(500'001, -4'500'000, 0));
+  EXPECT_EQ(OriginFor(Vec3d(500'000.6, -4'500'000.4, 99.7)), Vec3d(500'001, -4'500'000, 100));
   EXPECT_EQ(OriginFor(Vec3d(NAN, INFINITY, 0)), Vec3d::Zero());
 }
 
@@ -56,7 +56,7 @@ TEST(GeoreferencedTest, XyzAndPlyKeepMillimetres) {
   Vec3d origin;
   Result<PointBatch> xyz = ReadPointFile(dir.File("survey.xyz"), {}, &origin);
   ASSERT_TRUE(xyz.ok()) << xyz.status().ToString();
-  EXPECT_EQ(origin, Vec3d(500'000, 4'500'000, 0));
+  EXPECT_EQ(origin, Vec3d(500'000, 4'500'000, 101));
   ExpectWithin(truth, *xyz, origin, 1e-4);  // floats would be 3 cm and 25 cm off here
   // Reading it without taking the origin is refused, not silently shifted.
   EXPECT_EQ(ReadPointFile(dir.File("survey.xyz")).status().code(), StatusCode::kFailedPrecondition);

@@ -222,8 +222,8 @@ TEST(PlyReaderTest, SkipsElementsBeforeVertexWithListsInBinary) {
   Result<PointBatch> read = ReadPointFile(path, {}, &origin);
   ASSERT_TRUE(read.ok()) << read.status().ToString();
   ASSERT_EQ(read->size(), 1u);
-  EXPECT_EQ(origin, Vec3d(0, 0, 1e30));
-  EXPECT_EQ(read->positions()[0], Vec3f(1.25f, -2.5f, 0));
+  EXPECT_EQ(origin, Vec3d(1, -3, 1e30));  // -2.5 rounds away from zero
+  EXPECT_EQ(read->positions()[0], Vec3f(0.25f, 0.5f, 0));
 }
 
 TEST(PlyReaderTest, AcceptsSizedTypeNamesAndCrlfHeader) {
@@ -240,8 +240,8 @@ TEST(PlyReaderTest, AcceptsSizedTypeNamesAndCrlfHeader) {
   Vec3d origin;
   Result<PointBatch> read = ReadPointFile(path, {}, &origin);
   ASSERT_TRUE(read.ok()) << read.status().ToString();
-  EXPECT_EQ(origin, Vec3d(0, 65535, 0));
-  EXPECT_EQ(read->positions()[0], Vec3f(-7, 0, -128));
+  EXPECT_EQ(origin, Vec3d(-7, 65535, -128));
+  EXPECT_EQ(read->positions()[0], Vec3f(0, 0, 0));
 }
 
 }  // namespace
