@@ -1,0 +1,99 @@
+#include "core/tiles/tile_files.h"
+
+#include <algorithm>
+#include <cstring>
+#include <string>
+
+namespace pcm {
+
+TileFiles::TileFiles(TileStorage& storage, std::filesystem::path dir, size_t tiles,
+                     Attributes attributes, size_t buffer_bytes)
+    : storage_(storage),
+      dir_(std::move(dir)),
+      attributes_(attributes),
+      record_bytes_(sizeof(Vec3f) + (attributes.normals ? sizeof(Vec3f) : 0) +
+                    (attributes.features ? sizeof(Feature) : 0)),
+      buffer_records_(std::max<size_t>(1, buffer_bytes / record_bytes_)),
+      buffers_(tiles),
+      counts_(tiles, 0),
+      flushed_bytes_(tiles, 0) {}
+
+TileFiles::~TileFiles() {
+  for (size_t t = 0; t < buffers_.size(); ++t) {
+    if (flushed_bytes_[t] > 0) storage_.Remove(PathOf(t));
+  }
+}
+
+std::filesystem::path TileFiles::PathOf(size_t tile) const {
+  return dir_ / ("tile-" + std::to_string(tile) + ".pts");
+}
+
+Status TileFiles::Add(size_t tile, const PointBatch& chunk, size_t i) {
+  if (!error_.ok()) return error_;
+  std::vector<uint8_t>& buffer = buffers_[tile];
+  if (buffer.empty()) buffer.reserve(buffer_records_ * record_bytes_);
+  const size_t at = buffer.size();
+  buffer.resize(at + record_bytes_);
+  uint8_t* out = buffer.data() + at;
+  std::memcpy(out, chunk.positions()[i].data(), sizeof(Vec3f));
+  out += sizeof(Vec3f);
+  if (attributes_.normals) {
+    std::memcpy(out, chunk.normals()[i].data(), sizeof(Vec3f));
+    out += sizeof(Vec3f);
+  }
+  if (attributes_.features) *out = static_cast<uint8_t>(chunk.features()[i]);
+  ++counts_[tile];
+  if (buffer.size() >= buffer_records_ * record_bytes_) return FlushTile(tile);
+  return Status::Ok();
+}
+
+Status TileFiles::FlushTile(size_t tile) {
+  std::vector<uint8_t>& buffer = buffers_[tile];
+  if (buffer.empty()) return Status::Ok();
+  // Counted before the write: a write that fails part way may have left bytes to remove.
+  flushed_bytes_[tile] += buffer.size();
+  bytes_on_disk_ += buffer.size();
+  peak_bytes_on_disk_ = std::max(peak_bytes_on_disk_, bytes_on_disk_);
+  const Status status = storage_.Append(PathOf(tile), buffer);
+  buffer.clear();
+  if (!status.ok()) error_ = status;
+  return status;
+}
+
+Status TileFiles::Flush() {
+  if (!error_.ok()) return error_;
+  for (size_t t = 0; t < buffers_.size(); ++t) PCM_RETURN_IF_ERROR(FlushTile(t));
+  return Status::Ok();
+}
+
+Result<PointBatch> TileFiles::Read(size_t tile) const {
+  if (!error_.ok()) return error_;
+  PCM_ASSIGN_OR_RETURN(std::vector<uint8_t> bytes, storage_.Read(PathOf(tile)));
+  if (bytes.size() != counts_[tile] * record_bytes_ || !buffers_[tile].empty()) {
+    return DataLossError(PathOf(tile).string() + ": holds " + std::to_string(bytes.size()) +
+                         " bytes, expected " + std::to_string(counts_[tile] * record_bytes_) +
+                         " (" + std::to_string(counts_[tile]) + " points)");
+  }
+  PointBatch points(attributes_);
+  points.Resize(counts_[tile]);
+  const uint8_t* in = bytes.data();
+  for (size_t i = 0; i < counts_[tile]; ++i) {
+    std::memcpy(points.positions()[i].data(), in, sizeof(Vec3f));
+    in += sizeof(Vec3f);
+    if (attributes_.normals) {
+      std::memcpy(points.normals()[i].data(), in, sizeof(Vec3f));
+      in += sizeof(Vec3f);
+    }
+    if (attributes_.features) points.features()[i] = static_cast<Feature>(*in++);
+  }
+  return points;
+}
+
+void TileFiles::Release(size_t tile) {
+  if (flushed_bytes_[tile] == 0) return;
+  storage_.Remove(PathOf(tile));
+  bytes_on_disk_ -= flushed_bytes_[tile];
+  flushed_bytes_[tile] = 0;
+}
+
+}  // namespace pcm

@@ -1,0 +1,81 @@
+#include "core/tiles/tile_storage.h"
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <string>
+
+namespace pcm {
+namespace {
+
+// Closes a descriptor on every path out.
+class Descriptor {
+ public:
+  explicit Descriptor(int fd) : fd_(fd) {}
+  Descriptor(const Descriptor&) = delete;
+  Descriptor& operator=(const Descriptor&) = delete;
+  ~Descriptor() {
+    if (fd_ >= 0) ::close(fd_);
+  }
+  int get() const { return fd_; }
+
+ private:
+  int fd_;
+};
+
+Status ErrnoStatus(const std::filesystem::path& path, const char* what, int error) {
+  return Status(StatusCodeForErrno(error),
+                path.string() + ": cannot " + what + ": " + std::strerror(error));
+}
+
+class LocalStorage final : public TileStorage {
+ public:
+  Status Append(const std::filesystem::path& path, std::span<const uint8_t> bytes) override {
+    const Descriptor fd(::open(path.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0600));
+    if (fd.get() < 0) return ErrnoStatus(path, "open for writing", errno);
+    size_t done = 0;
+    while (done < bytes.size()) {
+      const ssize_t n = ::write(fd.get(), bytes.data() + done, bytes.size() - done);
+      if (n < 0) {
+        if (errno == EINTR) continue;
+        return ErrnoStatus(path, "write", errno);
+      }
+      done += static_cast<size_t>(n);
+    }
+    return Status::Ok();
+  }
+
+  Result<std::vector<uint8_t>> Read(const std::filesystem::path& path) const override {
+    const Descriptor fd(::open(path.c_str(), O_RDONLY | O_CLOEXEC));
+    if (fd.get() < 0) {
+      if (errno == ENOENT) return std::vector<uint8_t>{};
+      return ErrnoStatus(path, "open for reading", errno);
+    }
+    struct stat info {};
+    if (::fstat(fd.get(), &info) != 0) return ErrnoStatus(path, "stat", errno);
+    std::vector<uint8_t> bytes(static_cast<size_t>(info.st_size));
+    size_t done = 0;
+    while (done < bytes.size()) {
+      const ssize_t n = ::read(fd.get(), bytes.data() + done, bytes.size() - done);
+      if (n < 0) {
+        if (errno == EINTR) continue;
+        return ErrnoStatus(path, "read", errno);
+      }
+      if (n == 0) break;
+      done += static_cast<size_t>(n);
+    }
+    bytes.resize(done);
+    return bytes;
+  }
+
+  void Remove(const std::filesystem::path& path) override { ::unlink(path.c_str()); }
+};
+
+}  // namespace
+
+std::unique_ptr<TileStorage> LocalTileStorage() { return std::make_unique<LocalStorage>(); }
+
+}  // namespace pcm

@@ -1,0 +1,30 @@
+// Where the tiled engine keeps its files: append, read back, remove. The local file system in
+// production; tests substitute one that fails on demand (a full disk at a chosen byte).
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <span>
+#include <vector>
+
+#include "core/base/status.h"
+
+namespace pcm {
+
+class TileStorage {
+ public:
+  virtual ~TileStorage() = default;
+  // Appends `bytes` to the file at `path`, creating it. Errors name the path: RESOURCE_EXHAUSTED
+  // for a full disk or file-size limit, PERMISSION_DENIED, NOT_FOUND for a missing directory.
+  virtual Status Append(const std::filesystem::path& path, std::span<const uint8_t> bytes) = 0;
+  // The whole file (empty when it does not exist).
+  virtual Result<std::vector<uint8_t>> Read(const std::filesystem::path& path) const = 0;
+  // Removes the file; a missing file is not an error.
+  virtual void Remove(const std::filesystem::path& path) = 0;
+};
+
+// The local file system, through POSIX calls (O_APPEND writes, EINTR retried).
+std::unique_ptr<TileStorage> LocalTileStorage();
+
+}  // namespace pcm

@@ -1,0 +1,146 @@
+// The distribute pass: points to tile files and back, and what a full disk does.
+#include "core/tiles/tile_files.h"
+
+#include <gtest/gtest.h>
+#include <sys/mount.h>
+
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
+
+#include "core/geometry/box.h"
+#include "core/tiles/tile_plan.h"
+#include "tests/support/models.h"
+#include "tests/support/test_support.h"
+
+namespace pcm {
+namespace {
+
+using testing::ScratchDir;
+
+// A storage that fails like a full disk once `capacity` bytes have been appended.
+class FullDiskStorage final : public TileStorage {
+ public:
+  explicit FullDiskStorage(uint64_t capacity) : capacity_(capacity) {}
+  Status Append(const std::filesystem::path& path, std::span<const uint8_t> bytes) override {
+    if (used_ + bytes.size() > capacity_) {
+      return ResourceExhaustedError(path.string() + ": cannot write: No space left on device");
+    }
+    used_ += bytes.size();
+    return local_->Append(path, bytes);
+  }
+  Result<std::vector<uint8_t>> Read(const std::filesystem::path& path) const override {
+    return local_->Read(path);
+  }
+  void Remove(const std::filesystem::path& path) override { local_->Remove(path); }
+
+ private:
+  std::unique_ptr<TileStorage> local_ = LocalTileStorage();
+  uint64_t capacity_;
+  uint64_t used_ = 0;
+};
+
+struct Distributed {
+  PointBatch cloud{Attributes{.normals = true}};
+  TilePlan plan;
+  Cube root;
+};
+
+Distributed PlanFandisk(size_t points, uint64_t budget) {
+  Distributed d;
+  d.cloud = testing::SampleModel("fandisk.off", points, 11).samples.points.Clone();
+  d.root = Cube::Around(BoundingBox(d.cloud.positions()), 1e-3);
+  CellCounts counts(d.root, CountLevelFor(points, budget));
+  counts.Add(d.cloud.positions());
+  d.plan = PlanTiles(counts, budget);
+  return d;
+}
+
+TEST(TileFilesTest, EveryPointComesBackInItsTileInOrder) {
+  const Distributed d = PlanFandisk(100'000, 1'500);
+  ASSERT_GT(d.plan.tiles.size(), 50u);
+  ScratchDir dir;
+  auto storage = LocalTileStorage();
+  {
+    TileFiles files(*storage, dir.path(), d.plan.tiles.size(), d.cloud.attributes(), 4096);
+    std::vector<std::vector<size_t>> expected(d.plan.tiles.size());
+    for (size_t i = 0; i < d.cloud.size(); ++i) {
+      const int64_t t = d.plan.TileOf(d.root, d.cloud.positions()[i]);
+      ASSERT_GE(t, 0);
+      expected[t].push_back(i);
+      ASSERT_TRUE(files.Add(t, d.cloud, i).ok());
+    }
+    ASSERT_TRUE(files.Flush().ok());
+    EXPECT_EQ(files.bytes_on_disk(), d.cloud.size() * 24);
+    for (size_t t = 0; t < d.plan.tiles.size(); ++t) {
+      EXPECT_EQ(files.points(t), d.plan.tiles[t].points);
+      Result<PointBatch> tile = files.Read(t);
+      ASSERT_TRUE(tile.ok()) << tile.status().ToString();
+      ASSERT_EQ(tile->size(), expected[t].size());
+      for (size_t k = 0; k < tile->size(); ++k) {
+        ASSERT_EQ(tile->positions()[k], d.cloud.positions()[expected[t][k]]);
+        ASSERT_EQ(tile->normals()[k], d.cloud.normals()[expected[t][k]]);
+      }
+    }
+    files.Release(0);
+    EXPECT_EQ(files.bytes_on_disk(), (d.cloud.size() - d.plan.tiles[0].points) * 24);
+    EXPECT_EQ(files.peak_bytes_on_disk(), d.cloud.size() * 24);
+  }
+  EXPECT_EQ(dir.EntryCount(), 0u) << "tile files left behind";
+}
+
+TEST(TileFilesTest, FullDiskIsResourceExhaustedAndLeavesNothing) {
+  const Distributed d = PlanFandisk(50'000, 1'000);
+  ScratchDir dir;
+  FullDiskStorage storage(200'000);  // a sixth of the cloud's 1.2 MB
+  Status failed;
+  {
+    TileFiles files(storage, dir.path(), d.plan.tiles.size(), d.cloud.attributes(), 2048);
+    for (size_t i = 0; i < d.cloud.size() && failed.ok(); ++i) {
+      failed = files.Add(d.plan.TileOf(d.root, d.cloud.positions()[i]), d.cloud, i);
+    }
+    if (failed.ok()) failed = files.Flush();
+    ASSERT_EQ(failed.code(), StatusCode::kResourceExhausted) << failed.ToString();
+    EXPECT_NE(failed.message().find("tile-"), std::string::npos) << failed.message();
+    EXPECT_EQ(files.Add(0, d.cloud, 0).code(), StatusCode::kResourceExhausted);  // sticky
+    EXPECT_EQ(files.Read(0).status().code(), StatusCode::kResourceExhausted);
+    EXPECT_GT(dir.EntryCount(), 0u);
+  }
+  EXPECT_EQ(dir.EntryCount(), 0u) << "tile files left behind after the failure";
+}
+
+TEST(TileFilesTest, MissingDirectoryIsNamed) {
+  auto storage = LocalTileStorage();
+  const Distributed d = PlanFandisk(2'000, 100'000);
+  TileFiles files(*storage, "/nonexistent/pcm-tiles", 1, d.cloud.attributes(), 1);
+  const Status status = files.Add(0, d.cloud, 0);
+  EXPECT_EQ(status.code(), StatusCode::kNotFound) << status.ToString();
+  EXPECT_NE(status.message().find("/nonexistent/pcm-tiles/tile-0.pts"), std::string::npos);
+}
+
+// A real full file system: a 256 KiB tmpfs, where the machine lets this process mount one.
+TEST(TileFilesTest, RealTmpfsRunsFull) {
+  ScratchDir dir;
+  if (::mount("tmpfs", dir.path().c_str(), "tmpfs", 0, "size=256k") != 0) {
+    GTEST_SKIP() << "cannot mount a tmpfs here (" << std::strerror(errno)
+                 << "); the fault-injection test covers a full disk";
+  }
+  const Distributed d = PlanFandisk(50'000, 1'000);
+  auto storage = LocalTileStorage();
+  Status failed;
+  {
+    TileFiles files(*storage, dir.path(), d.plan.tiles.size(), d.cloud.attributes(), 8192);
+    for (size_t i = 0; i < d.cloud.size() && failed.ok(); ++i) {
+      failed = files.Add(d.plan.TileOf(d.root, d.cloud.positions()[i]), d.cloud, i);
+    }
+    if (failed.ok()) failed = files.Flush();
+  }
+  const size_t left = dir.EntryCount();
+  ::umount(dir.path().c_str());
+  EXPECT_EQ(failed.code(), StatusCode::kResourceExhausted) << failed.ToString();
+  EXPECT_NE(failed.message().find("No space left"), std::string::npos) << failed.message();
+  EXPECT_EQ(left, 0u) << "tile files left on the full tmpfs";
+}
+
+}  // namespace
+}  // namespace pcm
