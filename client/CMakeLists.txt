@@ -1,13 +1,7 @@
-# The compare report's formatting, on its own so tests can link it without the commands.
-add_library(pcm_compare_summary STATIC compare_summary.cc)
-target_include_directories(pcm_compare_summary PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(pcm_compare_summary PUBLIC pcm_compare nlohmann_json::nlohmann_json
-                      spdlog::spdlog)
-
 # `pcm render`'s flag parsing, on its own so tests can link it without the commands.
 add_library(pcm_render_options STATIC render_options.cc)
 target_include_directories(pcm_render_options PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(pcm_render_options PUBLIC pcm_render)
+target_link_libraries(pcm_render_options PUBLIC pcm_render pcm_text)
 
 # The remote client: streams a cloud to a pcm server (tests link it without the commands).
 add_library(pcm_remote STATIC remote.cc)
@@ -18,7 +12,8 @@ target_link_libraries(pcm_remote PUBLIC pcm_wire pcm_server)
 add_library(pcm_client_core STATIC progress_bar.cc refine_summary.cc summary.cc)
 target_include_directories(pcm_client_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(pcm_client_core PUBLIC pcm_pipeline pcm_sampling pcm_io pcm_compare_summary
-                      pcm_render_options CLI11::CLI11 nlohmann_json::nlohmann_json spdlog::spdlog)
+                      pcm_text pcm_render_options CLI11::CLI11 nlohmann_json::nlohmann_json
+                      spdlog::spdlog)
 
 # pcm: the embedded CLI, without gRPC (its memory and start-up are the core's). It hands serve,
 # health and --server over to pcm-net (launcher.h).

@@ -7,10 +7,10 @@
 #include <spdlog/spdlog.h>
 #include <tbb/task_arena.h>
 
-#include "client/compare_summary.h"
 #include "client/local_job.h"
 #include "client/progress_bar.h"
 #include "client/refine_summary.h"
+#include "core/compare/compare_summary.h"
 #ifdef PCM_NETWORK
 #include "client/remote_commands.h"
 #endif
@@ -41,6 +41,9 @@ struct CloudCommands::CompareArgs {
   std::string mode = "auto";
   int threads = 0;
   bool json = false;
+#ifdef PCM_NETWORK
+  RemoteFlags remote;  // --server ADDR: run on a pcm server instead of in process
+#endif
 };
 
 struct CloudCommands::RenderArgs {
@@ -57,9 +60,7 @@ int Fail(const Status& status) {
 }
 
 Result<CompareMode> ParseMode(const std::string& mode) {
-  if (mode == "auto") return CompareMode::kAuto;
-  if (mode == "compact") return CompareMode::kCompact;
-  if (mode == "refined") return CompareMode::kRefined;
+  if (std::optional<CompareMode> named = CompareModeNamed(mode)) return *named;
   return InvalidArgumentError("--mode '" + mode + "': expected one of auto, compact, refined");
 }
 
@@ -84,6 +85,11 @@ int RunRefine(auto& a) {
 int RunCompare(const auto& a) {
   auto mode = ParseMode(a.mode);
   if (!mode.ok()) return Fail(mode.status());
+#ifdef PCM_NETWORK
+  if (!a.remote.server.empty()) {
+    return RunRemoteCompare(a.original, a.test, a.mesh, *mode, a.json, a.remote);
+  }
+#endif
   auto original = ReadCloud(a.original);
   if (!original.ok()) return Fail(original.status());
   auto test = ReadCloud(a.test);
@@ -195,6 +201,9 @@ CloudCommands::CloudCommands(CLI::App& app)
   compare_->add_option("--threads", c.threads, "Worker threads (0 = all cores)")
       ->capture_default_str();
   compare_->add_flag("--json", c.json, "Print the report as JSON on stdout");
+#ifdef PCM_NETWORK
+  AddRemoteFlags(*compare_, c.remote, /*server_required=*/false);
+#endif
 
   RenderArgs& v = *render_args_;
   render_ = app.add_subcommand(

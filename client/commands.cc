@@ -114,8 +114,8 @@ Commands::Commands(CLI::App& app)
   service_commands_ = std::make_shared<ServiceCommands>(app);
 #else
   app.footer(
-      "pcm serve, pcm health and --server ADDR (on simplify and refine) are run by pcm-net, "
-      "installed beside pcm: see pcm-net --help.");
+      "pcm serve, pcm health and --server ADDR (on simplify, refine and compare) are run by "
+      "pcm-net, installed beside pcm: see pcm-net --help.");
 #endif
   app.require_subcommand(1);
 }

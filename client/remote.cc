@@ -1,7 +1,14 @@
 #include "client/remote.h"
 
+#include <cctype>
+#include <cerrno>
 #include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <memory>
 #include <optional>
+#include <string_view>
 #include <thread>
 
 #include <fmt/format.h>
@@ -40,17 +47,35 @@ Status FromCall(const grpc::Status& status, const std::string& server) {
   return wire::FromGrpcStatus(status).WithContext(server);
 }
 
+v1::CloudHeader CloudHeaderOf(const PointSource& source, const Attributes& attributes) {
+  const CloudInfo& info = source.info();
+  v1::CloudHeader cloud;
+  *cloud.mutable_attributes() = wire::ToProto(attributes);
+  if (info.point_count) cloud.set_point_count(*info.point_count);
+  cloud.set_format(info.format);
+  for (const std::string& c : info.comments) cloud.add_comments(c);
+  return cloud;
+}
+
 v1::JobRequest HeaderRequest(const PointSource& source, const Attributes& attributes, int threads) {
   v1::JobRequest request;
   v1::JobHeader* header = request.mutable_header();
-  const CloudInfo& info = source.info();
-  v1::CloudHeader* cloud = header->mutable_cloud();
-  *cloud->mutable_attributes() = wire::ToProto(attributes);
-  if (info.point_count) cloud->set_point_count(*info.point_count);
-  cloud->set_format(info.format);
-  for (const std::string& c : info.comments) cloud->add_comments(c);
+  *header->mutable_cloud() = CloudHeaderOf(source, attributes);
   header->set_threads(static_cast<uint32_t>(std::max(0, threads)));
   return request;
+}
+
+// Hands every chunk of `source`, in runs of at most wire::kChunkPoints points, to
+// `send(batch, begin, end)`. False as soon as a send fails (the call has ended).
+template <typename Send>
+Result<bool> SendCloud(PointSource& source, Send send) {
+  while (true) {
+    PCM_ASSIGN_OR_RETURN(PointBatch chunk, source.Next());
+    if (chunk.empty()) return true;
+    for (size_t begin = 0; begin < chunk.size(); begin += wire::kChunkPoints) {
+      if (!send(chunk, begin, std::min(chunk.size(), begin + wire::kChunkPoints))) return false;
+    }
+  }
 }
 
 // The upload half, on its own thread: header, chunks, end marker, half-close. Stops at the
@@ -61,16 +86,13 @@ Status Upload(grpc::ClientReaderWriter<v1::JobRequest, v1::JobResponse>& stream,
   *bytes_sent += header.ByteSizeLong();
   if (!stream.Write(header)) return Status::Ok();
   v1::JobRequest request;
-  while (true) {
-    PCM_ASSIGN_OR_RETURN(PointBatch chunk, source.Next());
-    if (chunk.empty()) break;
-    for (size_t begin = 0; begin < chunk.size(); begin += wire::kChunkPoints) {
-      const size_t end = std::min(chunk.size(), begin + wire::kChunkPoints);
-      wire::EncodeChunk(chunk, begin, end, attributes, request.mutable_chunk());
-      *bytes_sent += request.ByteSizeLong();
-      if (!stream.Write(request)) return Status::Ok();
-    }
-  }
+  PCM_ASSIGN_OR_RETURN(const bool sent,
+                       SendCloud(source, [&](const PointBatch& chunk, size_t begin, size_t end) {
+                         wire::EncodeChunk(chunk, begin, end, attributes, request.mutable_chunk());
+                         *bytes_sent += request.ByteSizeLong();
+                         return stream.Write(request);
+                       }));
+  if (!sent) return Status::Ok();
   request.mutable_end();
   *bytes_sent += request.ByteSizeLong();
   if (stream.Write(request)) stream.WritesDone();
@@ -218,6 +240,128 @@ Result<RemoteRefineResult> RemoteRefine(const RemoteOptions& remote, PointSource
         return result.summary.stats.output_points;
       },
       &result.transfer));
+  return result;
+}
+
+namespace {
+
+// Pieces of the mesh file sent as CompareRequest.mesh_chunk (the proto's limit).
+constexpr size_t kMeshPieceBytes = size_t{1} << 20;
+
+struct FileCloser {
+  void operator()(std::FILE* file) const { std::fclose(file); }
+};
+using UniqueFile = std::unique_ptr<std::FILE, FileCloser>;
+
+Status FileError(const std::string& path, const char* what, int error_number) {
+  return {StatusCodeForErrno(error_number),
+          fmt::format("{}: cannot {}: {}", path, what, std::strerror(error_number))};
+}
+
+// The next piece of `file`, empty at its end.
+Result<std::string> ReadPiece(std::FILE* file, const std::string& path) {
+  std::string piece(kMeshPieceBytes, '\0');
+  piece.resize(std::fread(piece.data(), 1, piece.size(), file));
+  if (std::ferror(file)) return FileError(path, "read", errno);
+  return piece;
+}
+
+// The mesh_format for a mesh file starting with `start`, as ReadMesh tells formats apart: by the
+// first bytes, then by the extension.
+Result<std::string> MeshFormatOf(const std::string& path, std::string_view start) {
+  if (start.starts_with("ply")) return std::string("ply");
+  if (start.starts_with("OFF") || start.starts_with("NOFF")) return std::string("off");
+  std::string extension = std::filesystem::path(path).extension().string();
+  for (char& c : extension) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (extension == ".ply" || extension == ".off") return extension.substr(1);
+  return InvalidArgumentError(fmt::format(
+      "{}: unknown mesh format: no 'ply' or 'OFF' magic and extension '{}' is not .ply or .off",
+      path, extension));
+}
+
+// A mesh file being sent: opened, its first piece read and its format told, before the call.
+struct MeshFile {
+  std::string path;  // empty: no mesh
+  UniqueFile file;
+  std::string format;
+  std::string next_piece;
+};
+
+Result<MeshFile> OpenMesh(const std::string& path) {
+  MeshFile mesh{path, nullptr, "", ""};
+  if (path.empty()) return mesh;
+  mesh.file.reset(std::fopen(path.c_str(), "rb"));
+  if (!mesh.file) return FileError(path, "open the mesh", errno);
+  PCM_ASSIGN_OR_RETURN(mesh.next_piece, ReadPiece(mesh.file.get(), path));
+  PCM_ASSIGN_OR_RETURN(mesh.format, MeshFormatOf(path, mesh.next_piece));
+  return mesh;
+}
+
+// The upload of a Compare call: header, mesh pieces, both clouds, end marker, half-close. Stops
+// at the first failed write (the call has ended; Finish tells why).
+Status UploadCompare(grpc::ClientWriter<v1::CompareRequest>& stream, PointSource& original,
+                     PointSource& test, MeshFile& mesh, CompareMode mode, uint64_t* bytes_sent) {
+  v1::CompareRequest request;
+  v1::CompareHeader* header = request.mutable_header();
+  header->set_mesh_format(mesh.format);
+  *header->mutable_original() = CloudHeaderOf(original, original.info().attributes);
+  *header->mutable_test() = CloudHeaderOf(test, test.info().attributes);
+  header->set_mode(CompareModeName(mode));
+  auto write = [&] {
+    *bytes_sent += request.ByteSizeLong();
+    return stream.Write(request);
+  };
+  if (!write()) return Status::Ok();
+  while (!mesh.next_piece.empty()) {
+    request.set_mesh_chunk(std::move(mesh.next_piece));
+    if (!write()) return Status::Ok();
+    PCM_ASSIGN_OR_RETURN(mesh.next_piece, ReadPiece(mesh.file.get(), mesh.path));
+  }
+  for (PointSource* source : {&original, &test}) {
+    const Attributes attributes = source->info().attributes;
+    const bool is_original = source == &original;
+    PCM_ASSIGN_OR_RETURN(
+        const bool sent, SendCloud(*source, [&](const PointBatch& chunk, size_t begin, size_t end) {
+          v1::PointChunk* out =
+              is_original ? request.mutable_original_chunk() : request.mutable_test_chunk();
+          wire::EncodeChunk(chunk, begin, end, attributes, out);
+          return write();
+        }));
+    if (!sent) return Status::Ok();
+  }
+  request.mutable_end();
+  if (write()) stream.WritesDone();
+  return Status::Ok();
+}
+
+}  // namespace
+
+Result<RemoteCompareResult> RemoteCompare(const RemoteOptions& remote, PointSource& original,
+                                          PointSource& test, const std::string& mesh_path,
+                                          CompareMode mode) {
+  PCM_ASSIGN_OR_RETURN(MeshFile mesh, OpenMesh(mesh_path));
+  PCM_ASSIGN_OR_RETURN(std::shared_ptr<grpc::Channel> channel, MakeChannel(remote));
+  auto stub = v1::PointCloudService::NewStub(channel);
+  const auto start = Clock::now();
+  grpc::ClientContext context;
+  Prepare(remote, 0, &context);
+  v1::CompareResponse response;
+  std::unique_ptr<grpc::ClientWriter<v1::CompareRequest>> stream =
+      stub->Compare(&context, &response);
+  RemoteCompareResult result;
+  const Status upload =
+      UploadCompare(*stream, original, test, mesh, mode, &result.transfer.bytes_sent);
+  if (!upload.ok()) context.TryCancel();
+  const grpc::Status call_status = stream->Finish();
+  result.transfer.seconds_total = SecondsSince(start);
+  PCM_RETURN_IF_ERROR(upload);
+  if (!call_status.ok()) return FromCall(call_status, remote.server);
+  result.transfer.bytes_received = response.ByteSizeLong();
+  result.report_json = std::move(*response.mutable_report_json());
+  result.report_text = std::move(*response.mutable_report_text());
+  if (result.report_json.empty() || result.report_text.empty()) {
+    return InternalError(fmt::format("{}: the call ended OK without a report", remote.server));
+  }
   return result;
 }
 

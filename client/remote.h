@@ -1,6 +1,7 @@
-// The client side of the pcm service: streams a cloud to a server's Simplify and writes the
-// answer through the caller's sink (the same PLY writer as a local run, so the output file is
-// byte-identical), and asks a server's health service.
+// The client side of the pcm service: streams a cloud to a server's Simplify or Refine and writes
+// the answer through the caller's sink (the same PLY writer as a local run, so the output file is
+// byte-identical), streams two clouds (and a mesh) to its Compare, and asks a server's health
+// service.
 #pragma once
 
 #include <cstdint>
@@ -12,6 +13,7 @@
 
 #include "core/base/job_context.h"
 #include "core/base/status.h"
+#include "core/compare/compare.h"
 #include "core/io/point_stream.h"
 #include "core/pipeline/refine_job.h"
 #include "core/pipeline/simplify_job.h"
@@ -39,7 +41,7 @@ Result<std::shared_ptr<grpc::Channel>> MakeChannel(const RemoteOptions& options)
 struct TransferStats {
   uint64_t bytes_sent = 0;            // serialized request messages (HTTP/2 framing not counted)
   uint64_t bytes_received = 0;        // serialized response messages
-  double seconds_to_first_chunk = 0;  // from the call's start to the first output chunk
+  double seconds_to_first_chunk = 0;  // from the call's start to the first output chunk (0: none)
   double seconds_total = 0;
 };
 
@@ -72,6 +74,23 @@ Result<RemoteRefineResult> RemoteRefine(const RemoteOptions& remote, PointSource
                                         const RefineOptions& options, const SinkFactory& open_sink,
                                         const std::function<void(const Progress&)>& on_progress,
                                         int threads = 0);
+
+struct RemoteCompareResult {
+  std::string report_json;  // as `pcm compare --json` prints it, without the final newline
+  std::string report_text;  // as `pcm compare` prints it after its first line (the file names)
+  TransferStats transfer;   // no output chunks: seconds_to_first_chunk stays 0
+};
+
+// Streams a comparison to the server's Compare: the mesh file at `mesh_path` (empty: none) in
+// pieces of 1 MiB, then every chunk of `original`, then every chunk of `test`, each with the
+// planes its source has (open them as `pcm compare` does: OpenPointFile(path)). The report is
+// the one a local Compare(original, test, mesh, {.mode = mode}) gives, but for its timings.
+// Errors: the sources' own; the mesh file's (NOT_FOUND naming it; INVALID_ARGUMENT when it is
+// neither OFF nor PLY, by its first bytes or its extension); the server's status as for
+// RemoteSimplify (a mesh it cannot read is INVALID_ARGUMENT with the reader's message).
+Result<RemoteCompareResult> RemoteCompare(const RemoteOptions& remote, PointSource& original,
+                                          PointSource& test, const std::string& mesh_path,
+                                          CompareMode mode);
 
 // Asks grpc.health.v1.Health/Check about `service` ("" = the whole server): "SERVING",
 // "NOT_SERVING", ... The call's error when there is no answer (within 5 s unless

@@ -109,6 +109,24 @@ int RunRemoteRefine(const std::string& input, const std::string& output,
       RefineJson, RefineText);
 }
 
+int RunRemoteCompare(const std::string& original, const std::string& test, const std::string& mesh,
+                     CompareMode mode, bool json, const RemoteFlags& flags) {
+  auto remote = ToRemoteOptions(flags);
+  if (!remote.ok()) return Fail(remote.status());
+  auto original_source = OpenPointFile(original);
+  if (!original_source.ok()) return Fail(original_source.status());
+  auto test_source = OpenPointFile(test);
+  if (!test_source.ok()) return Fail(test_source.status());
+  auto result = RemoteCompare(*remote, **original_source, **test_source, mesh, mode);
+  if (!result.ok()) return Fail(result.status());
+  if (json) {
+    std::cout << result->report_json << "\n";
+  } else {
+    std::cout << fmt::format("pcm compare: {} against {}\n", test, original) << result->report_text;
+  }
+  return 0;
+}
+
 ServiceCommands::ServiceCommands(CLI::App& app) {
   server::ServiceConfig& c = config_;
   serve_ = app.add_subcommand("serve", "Run the pcm gRPC server until SIGTERM or SIGINT");

@@ -1,4 +1,5 @@
-// The CLI's service side: `pcm serve`, `pcm health`, and `pcm simplify --server ADDR`.
+// The CLI's service side: `pcm serve`, `pcm health`, and `pcm simplify|refine|compare --server
+// ADDR`.
 #pragma once
 
 #include <memory>
@@ -6,6 +7,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "core/compare/compare.h"
 #include "core/refine/refine.h"
 #include "core/simplify/simplify.h"
 #include "server/service_config.h"
@@ -31,6 +33,12 @@ int RunRemoteSimplify(const std::string& input, const std::string& output,
 // `pcm refine IN OUT --server ADDR`, the same way.
 int RunRemoteRefine(const std::string& input, const std::string& output,
                     const RefineOptions& options, int threads, bool json, const RemoteFlags& flags);
+
+// `pcm compare ORIGINAL TEST --server ADDR`: streams both clouds (and the mesh, when not empty)
+// to the server and prints its report exactly as the local run prints it (JSON or text; only
+// the timings differ). Returns the exit code.
+int RunRemoteCompare(const std::string& original, const std::string& test, const std::string& mesh,
+                     CompareMode mode, bool json, const RemoteFlags& flags);
 
 // Registers `serve` and `health` on the app.
 class ServiceCommands {

@@ -1,13 +1,13 @@
 #include "client/render_options.h"
 
-#include "client/grouped.h"
-
 #include <algorithm>
 #include <cctype>
 #include <charconv>
 #include <filesystem>
 #include <limits>
 #include <utility>
+
+#include "core/text/grouped.h"
 
 namespace pcm::client {
 

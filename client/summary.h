@@ -5,9 +5,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "client/grouped.h"
-
 #include "core/pipeline/simplify_job.h"
+#include "core/text/grouped.h"
 
 namespace pcm::client {
 

@@ -35,3 +35,9 @@ pcm_library(pcm_compare SOURCES compare/cloud_distances.cc compare/mesh_distance
             compare/compact_bias.cc compare/leaf_measures.cc compare/refined_compare.cc
             compare/compare.cc compare/parallel.cc
             DEPS pcm_simplify pcm_io TBB::tbb)
+# Numbers for people (header only), and the compare report as text and JSON: shared by the CLI
+# and the server, which answers Compare with both.
+add_library(pcm_text INTERFACE)
+target_include_directories(pcm_text INTERFACE ${PROJECT_SOURCE_DIR})
+pcm_library(pcm_compare_summary SOURCES compare/compare_summary.cc
+            DEPS pcm_compare pcm_text nlohmann_json::nlohmann_json fmt::fmt)

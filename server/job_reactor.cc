@@ -1,35 +1,28 @@
 #include "server/job_reactor.h"
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <condition_variable>
 #include <deque>
-#include <filesystem>
 #include <mutex>
-#include <thread>
 
 #include <fmt/format.h>
-#include <spdlog/spdlog.h>
 
 #include "core/pipeline/refine_job.h"
 #include "core/pipeline/simplify_job.h"
+#include "server/job_support.h"
+#include "server/read_ahead.h"
 #include "server/stream_source.h"
 #include "server/wire.h"
+#include "server/work_dir.h"
 
 namespace pcm::server {
 namespace {
 
 using Clock = std::chrono::steady_clock;
 
-// Declared counts above this are not used to reserve memory up front (a header cannot make the
-// server allocate what the stream never sends); the limit check still uses the full count.
-constexpr uint64_t kMaxReserveHint = uint64_t{1} << 27;
-
-// Messages read ahead of the job, and output messages queued behind the one gRPC is sending:
-// each bounds the server's buffering to a few chunks (65,536 points: 0.75 MiB in, 1.6 MiB out)
-// while hiding the latency of one message at a time.
-constexpr size_t kReadAhead = 4;
+// Output messages queued behind the one gRPC is sending: the server buffers a few chunks
+// (65,536 points: 1.6 MiB each) while hiding the latency of one message at a time.
 constexpr size_t kWriteQueue = 4;
 
 const char* KindName(JobKind kind) { return kind == JobKind::kSimplify ? "simplify" : "refine"; }
@@ -70,30 +63,17 @@ class JobReactor final : public grpc::ServerBidiReactor<v1::JobRequest, v1::JobR
         env_(env),
         peer_(context->peer()),
         job_id_(env.next_job_id->fetch_add(1)),
-        start_(Clock::now()) {
-    grpc::Status refused = CheckBearerToken(*context, env.token);
-    if (refused.ok()) refused = wire::ToGrpcStatus(env.slots->Acquire());
+        start_(Clock::now()),
+        reads_([this](v1::JobRequest* buffer) { StartRead(buffer); }) {
+    const grpc::Status refused = AdmitJob(*context, env, job_id_, peer_, KindName(kind_));
     if (!refused.ok()) {
-      spdlog::warn("job {} {} {}: refused: {}", job_id_, peer_, KindName(kind_),
-                   refused.error_message());
       Finish(refused);
       return;
     }
     env.workers->Start([this] { Run(); });
   }
 
-  void OnReadDone(bool ok) override {
-    std::unique_lock lock(mu_);
-    read_in_flight_ = false;
-    if (ok) {
-      inbox_.push_back(std::move(read_buffer_));
-      read_buffer_.Clear();
-    } else {
-      input_closed_ = true;
-    }
-    changed_.notify_all();
-    MaybeStartRead(lock);
-  }
+  void OnReadDone(bool ok) override { reads_.OnReadDone(ok); }
 
   void OnWriteDone(bool ok) override {
     std::unique_lock lock(mu_);
@@ -104,8 +84,8 @@ class JobReactor final : public grpc::ServerBidiReactor<v1::JobRequest, v1::JobR
   }
 
   void OnCancel() override {
-    std::lock_guard lock(mu_);
-    cancelled_.store(true);
+    reads_.Cancel();
+    std::lock_guard lock(mu_);  // wakes Send and WaitForWrites, which test reads_.cancelled()
     changed_.notify_all();
   }
 
@@ -121,7 +101,7 @@ class JobReactor final : public grpc::ServerBidiReactor<v1::JobRequest, v1::JobR
         v1::JobResponse message;
         wire::EncodeChunk(chunk, begin, std::min(chunk.size(), begin + wire::kChunkPoints),
                           attributes_, message.mutable_chunk());
-        if (!job_.Send(std::move(message), /*wait=*/true)) return job_.StoppedStatus();
+        if (!job_.Send(std::move(message), /*wait=*/true)) return job_.Stopped();
       }
       return Status::Ok();
     }
@@ -141,17 +121,16 @@ class JobReactor final : public grpc::ServerBidiReactor<v1::JobRequest, v1::JobR
   void Run() {
     Record record;
     Status status = RunJob(record);
-    if (!work_dir_.empty()) WorkDirs::Remove(work_dir_);
+    work_dir_.Reset();
     WaitForWrites();  // Finish must not overtake a write in flight
-    if (CallEnded() && (status.ok() || status.code() == StatusCode::kInvalidArgument)) {
-      status = StoppedStatus();  // the stream broke because the call ended, not the input
-    }
+    status = FinalStatus(std::move(status), CallEnded(), env_, *context_);
     const double seconds = std::chrono::duration<double>(Clock::now() - start_).count();
-    auto level = status.ok() ? spdlog::level::info : spdlog::level::warn;
-    spdlog::log(level, "job {} {} {} {}: {} points in, {} out, {:.2f} s: {}", job_id_, peer_,
-                KindName(kind_), record.options, record.points_in, record.points_out, seconds,
-                status.ToString());
+    LogJobEnd(job_id_, peer_, KindName(kind_),
+              fmt::format("{}: {} points in, {} out", record.options, record.points_in,
+                          record.points_out),
+              seconds, status);
     env_.slots->Release();
+    reads_.Stop();
     Finish(wire::ToGrpcStatus(status));  // the last use of `this`: OnDone may delete it
   }
 
@@ -170,10 +149,11 @@ class JobReactor final : public grpc::ServerBidiReactor<v1::JobRequest, v1::JobR
       return InvalidArgumentError(simplify ? "header: refine options sent to Simplify"
                                            : "header: simplify options sent to Refine");
     }
-    PCM_ASSIGN_OR_RETURN(StreamSourceOptions source_options, SourceOptions(header.cloud()));
+    PCM_ASSIGN_OR_RETURN(StreamSourceOptions source_options,
+                         CloudSourceOptions(header.cloud(), env_.config->max_points_per_job));
     JobContext context;
-    context.cancelled = &cancelled_;
-    context.threads = Threads(header.threads());
+    context.cancelled = reads_.cancelled_flag();
+    context.threads = JobThreads(*env_.config, header.threads());
     context.on_progress = [this](const Progress& progress) {
       v1::JobResponse message;
       *message.mutable_progress() = wire::ToProto(progress);
@@ -202,7 +182,7 @@ class JobReactor final : public grpc::ServerBidiReactor<v1::JobRequest, v1::JobR
       record.points_out = done->stats.output_points;
       *summary.mutable_refine_summary() = wire::ToProto(*done);
     }
-    if (!Send(std::move(summary), /*wait=*/true)) return StoppedStatus();
+    if (!Send(std::move(summary), /*wait=*/true)) return Stopped();
     return Status::Ok();
   }
 
@@ -220,48 +200,9 @@ class JobReactor final : public grpc::ServerBidiReactor<v1::JobRequest, v1::JobR
       v1::JobResponse message;
       *message.mutable_output_header()->mutable_attributes() = wire::ToProto(output);
       for (const std::string& c : comments) message.mutable_output_header()->add_comments(c);
-      if (!Send(std::move(message), /*wait=*/true)) return StoppedStatus();
+      if (!Send(std::move(message), /*wait=*/true)) return Stopped();
       return std::unique_ptr<PointSink>(std::make_unique<StreamSink>(*this, output));
     };
-  }
-
-  Result<StreamSourceOptions> SourceOptions(const v1::CloudHeader& cloud) const {
-    StreamSourceOptions options;
-    options.info.format = cloud.format().empty() ? "pcm stream" : cloud.format();
-    options.info.comments.assign(cloud.comments().begin(), cloud.comments().end());
-    options.declared = wire::FromProto(cloud.attributes());
-    options.max_points = env_.config->max_points_per_job;
-    if (cloud.has_point_count()) {
-      const uint64_t count = cloud.point_count();
-      if (count == 0) return InvalidArgumentError("header: point_count is 0; a job needs points");
-      if (options.max_points > 0 && count > options.max_points) {
-        return ResourceExhaustedError(
-            fmt::format("header: point_count {} is over this server's limit of {} points a job "
-                        "(--max-points-per-job)",
-                        count, options.max_points));
-      }
-      options.declared_count = count;
-      if (count <= kMaxReserveHint) options.info.point_count = count;
-    }
-    return options;
-  }
-
-  int Threads(uint32_t requested) const {
-    const int limit = env_.config->threads > 0
-                          ? env_.config->threads
-                          : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-    return requested == 0 ? limit : std::min(limit, static_cast<int>(requested));
-  }
-
-  // Starts the next read when the inbox has room: the job's reads pull at most kReadAhead
-  // messages ahead, so a slow job stops reading and gRPC's flow control stops the client.
-  // Unlocks `lock`.
-  void MaybeStartRead(std::unique_lock<std::mutex>& lock) {
-    const bool start = reading_ && !read_in_flight_ && !input_closed_ && !cancelled_.load() &&
-                       inbox_.size() < kReadAhead;
-    if (start) read_in_flight_ = true;
-    lock.unlock();
-    if (start) StartRead(&read_buffer_);
   }
 
   // Starts the next queued write unless one is in flight (gRPC allows one). Unlocks `lock`.
@@ -278,21 +219,7 @@ class JobReactor final : public grpc::ServerBidiReactor<v1::JobRequest, v1::JobR
 
   // RequestReader: the next message, reading ahead a few once the job asked for the first.
   Result<bool> Read(v1::JobRequest* request) override {
-    std::unique_lock lock(mu_);
-    reading_ = true;
-    MaybeStartRead(lock);
-    lock.lock();
-    changed_.wait(lock, [&] { return !inbox_.empty() || input_closed_ || cancelled_.load(); });
-    if (cancelled_.load()) return StoppedStatus();
-    if (inbox_.empty()) {
-      lock.unlock();
-      if (CallEnded()) return StoppedStatus();
-      return false;  // the client half-closed
-    }
-    request->Swap(&inbox_.front());
-    inbox_.pop_front();
-    MaybeStartRead(lock);
-    return true;
+    return ReadForJob(reads_, request, env_, *context_);
   }
 
   // Queues `message` for sending. wait: blocks while kWriteQueue messages wait already; else
@@ -300,11 +227,11 @@ class JobReactor final : public grpc::ServerBidiReactor<v1::JobRequest, v1::JobR
   bool Send(v1::JobResponse message, bool wait) {
     std::unique_lock lock(mu_);
     if (wait) {
-      changed_.wait(lock, [&] { return outbox_.size() < kWriteQueue || cancelled_.load(); });
+      changed_.wait(lock, [&] { return outbox_.size() < kWriteQueue || reads_.cancelled(); });
     } else if (write_in_flight_ || !outbox_.empty()) {
       return true;
     }
-    if (cancelled_.load() || write_failed_) return false;
+    if (reads_.cancelled() || write_failed_) return false;
     outbox_.push_back(std::move(message));
     MaybeStartWrite(lock);
     return true;
@@ -314,26 +241,15 @@ class JobReactor final : public grpc::ServerBidiReactor<v1::JobRequest, v1::JobR
   void WaitForWrites() {
     std::unique_lock lock(mu_);
     changed_.wait(lock, [&] {
-      return (!write_in_flight_ && outbox_.empty()) || write_failed_ || cancelled_.load();
+      return (!write_in_flight_ && outbox_.empty()) || write_failed_ || reads_.cancelled();
     });
   }
 
   // True when the call was cancelled (by the client, its deadline or a server shutdown), as
   // opposed to the client half-closing its side.
-  bool CallEnded() const { return cancelled_.load() || context_->IsCancelled(); }
+  bool CallEnded() const { return reads_.cancelled() || context_->IsCancelled(); }
 
-  Status StoppedStatus() const {
-    if (env_.slots->draining()) {
-      return UnavailableError(
-          "the server is shutting down and the drain timeout passed; the job was stopped");
-    }
-    if (context_->deadline() <= std::chrono::system_clock::now()) {
-      return {StatusCode::kDeadlineExceeded, "the job's deadline passed; its work was stopped"};
-    }
-    return CancelledError(
-        "the call was cancelled (the client went away, or the server is shutting down); the "
-        "job's work was stopped");
-  }
+  Status Stopped() const { return StoppedStatus(env_, *context_); }
 
   grpc::CallbackServerContext* const context_;
   const JobKind kind_;
@@ -341,16 +257,11 @@ class JobReactor final : public grpc::ServerBidiReactor<v1::JobRequest, v1::JobR
   const std::string peer_;
   const uint64_t job_id_;
   const Clock::time_point start_;
-  std::filesystem::path work_dir_;
+  ScopedWorkDir work_dir_;
+  ReadAhead<v1::JobRequest> reads_;  // its cancelled flag is also the job's JobContext's
 
-  std::mutex mu_;
+  std::mutex mu_;  // the write side
   std::condition_variable changed_;
-  std::atomic<bool> cancelled_{false};  // also the job's JobContext::cancelled
-  bool reading_ = false;                // the job asked for its first message
-  bool read_in_flight_ = false;
-  bool input_closed_ = false;  // a read failed: half-close or the call ended
-  v1::JobRequest read_buffer_;
-  std::deque<v1::JobRequest> inbox_;
   bool write_in_flight_ = false;
   bool write_failed_ = false;
   v1::JobResponse write_buffer_;

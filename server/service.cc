@@ -1,28 +1,9 @@
 #include "server/service.h"
 
-#include <spdlog/spdlog.h>
-
+#include "server/compare_reactor.h"
 #include "server/job_reactor.h"
-#include "server/wire.h"
 
 namespace pcm::server {
-namespace {
-
-// Answers Compare until core/compare is wired to the wire format.
-class UnimplementedCompare final : public grpc::ServerReadReactor<v1::CompareRequest> {
- public:
-  UnimplementedCompare(grpc::CallbackServerContext* context, const std::string& token) {
-    grpc::Status status = CheckBearerToken(*context, token);
-    if (status.ok()) {
-      status = grpc::Status(grpc::StatusCode::UNIMPLEMENTED,
-                            "Compare is not built into this server yet: run `pcm compare` locally");
-    }
-    Finish(status);
-  }
-  void OnDone() override { delete this; }
-};
-
-}  // namespace
 
 grpc::Status CheckBearerToken(const grpc::CallbackServerContext& context,
                               const std::string& token) {
@@ -72,8 +53,8 @@ grpc::ServerBidiReactor<v1::JobRequest, v1::JobResponse>* PointCloudServiceImpl:
 }
 
 grpc::ServerReadReactor<v1::CompareRequest>* PointCloudServiceImpl::Compare(
-    grpc::CallbackServerContext* context, v1::CompareResponse* /*response*/) {
-  return new UnimplementedCompare(context, environment_.token);
+    grpc::CallbackServerContext* context, v1::CompareResponse* response) {
+  return NewCompareReactor(context, response, environment_);
 }
 
 }  // namespace pcm::server

@@ -7,12 +7,81 @@
 #include "server/wire.h"
 
 namespace pcm::server {
+namespace {
+
+// Declared counts above this are not used to reserve memory up front (a header cannot make the
+// server allocate what the stream never sends); the limit check still uses the full count.
+constexpr uint64_t kMaxReserveHint = uint64_t{1} << 27;
+
+StreamSourceOptions Delivering(StreamSourceOptions options) {
+  options.info.attributes.normals &= options.declared.normals;
+  options.info.attributes.features &= options.declared.features;
+  return options;
+}
+
+}  // namespace
+
+Result<StreamSourceOptions> CloudSourceOptions(const v1::CloudHeader& cloud, uint64_t max_points,
+                                               std::string_view field) {
+  StreamSourceOptions options;
+  options.info.format = cloud.format().empty() ? "pcm stream" : cloud.format();
+  options.info.comments.assign(cloud.comments().begin(), cloud.comments().end());
+  options.declared = wire::FromProto(cloud.attributes());
+  options.max_points = max_points;
+  if (cloud.has_point_count()) {
+    const uint64_t count = cloud.point_count();
+    if (count == 0) {
+      return InvalidArgumentError(fmt::format("header: {} is 0; a job needs points", field));
+    }
+    if (max_points > 0 && count > max_points) {
+      return ResourceExhaustedError(
+          fmt::format("header: {} {} is over this server's limit of {} points a job "
+                      "(--max-points-per-job)",
+                      field, count, max_points));
+    }
+    options.declared_count = count;
+    if (count <= kMaxReserveHint) options.info.point_count = count;
+  }
+  return options;
+}
+
+CloudChunks::CloudChunks(const StreamSourceOptions& options, uint64_t job_points_before)
+    : declared_(options.declared),
+      wanted_(options.info.attributes),
+      declared_count_(options.declared_count),
+      max_points_(options.max_points),
+      job_points_before_(job_points_before) {}
+
+Result<PointBatch> CloudChunks::Decode(const v1::PointChunk& chunk) {
+  const wire::ChunkPosition position{chunks_, points_};
+  PCM_ASSIGN_OR_RETURN(PointBatch batch, wire::DecodeChunk(chunk, declared_, wanted_, position));
+  ++chunks_;
+  points_ += batch.size();
+  if (declared_count_ && points_ > *declared_count_) {
+    return InvalidArgumentError(
+        fmt::format("the header declared {} points, chunk {} brings the stream to {}",
+                    *declared_count_, position.chunk_index, points_));
+  }
+  const uint64_t job_points = job_points_before_ + points_;
+  if (max_points_ > 0 && job_points > max_points_) {
+    return ResourceExhaustedError(
+        fmt::format("chunk {} brings the job to {} points, over this server's limit of {} "
+                    "(--max-points-per-job)",
+                    position.chunk_index, job_points, max_points_));
+  }
+  return batch;
+}
+
+Status CloudChunks::CheckEnd(std::string_view ended) const {
+  if (declared_count_ && points_ != *declared_count_) {
+    return InvalidArgumentError(fmt::format("the header declared {} points, {} after {}",
+                                            *declared_count_, ended, points_));
+  }
+  return Status::Ok();
+}
 
 StreamSource::StreamSource(RequestReader& reader, StreamSourceOptions options)
-    : reader_(reader), options_(std::move(options)) {
-  options_.info.attributes.normals &= options_.declared.normals;
-  options_.info.attributes.features &= options_.declared.features;
-}
+    : reader_(reader), options_(Delivering(std::move(options))), chunks_(options_) {}
 
 Result<PointBatch> StreamSource::Next() {
   if (!error_.ok()) return error_;
@@ -29,45 +98,26 @@ Result<PointBatch> StreamSource::NextUnchecked() {
     if (!got) {
       return InvalidArgumentError(
           fmt::format("the input stream closed after {} chunks ({} points) without an end marker",
-                      chunks_, points_));
+                      chunks_.chunks(), chunks_.points()));
     }
     switch (request.kind_case()) {
       case v1::JobRequest::kHeader:
-        return InvalidArgumentError(
-            fmt::format("a second header after {} chunks: send the header once, first", chunks_));
+        return InvalidArgumentError(fmt::format(
+            "a second header after {} chunks: send the header once, first", chunks_.chunks()));
       case v1::JobRequest::kEnd:
-        if (options_.declared_count && points_ != *options_.declared_count) {
-          return InvalidArgumentError(
-              fmt::format("the header declared {} points, the stream ended after {}",
-                          *options_.declared_count, points_));
-        }
-        if (points_ == 0) return InvalidArgumentError("the input stream holds no points");
+        PCM_RETURN_IF_ERROR(chunks_.CheckEnd());
+        if (chunks_.points() == 0) return InvalidArgumentError("the input stream holds no points");
         ended_ = true;
         return PointBatch(options_.info.attributes);
       case v1::JobRequest::kChunk: {
-        const wire::ChunkPosition position{chunks_, points_};
-        PCM_ASSIGN_OR_RETURN(PointBatch batch,
-                             wire::DecodeChunk(request.chunk(), options_.declared,
-                                               options_.info.attributes, position));
-        ++chunks_;
-        points_ += batch.size();
-        if (options_.declared_count && points_ > *options_.declared_count) {
-          return InvalidArgumentError(
-              fmt::format("the header declared {} points, chunk {} brings the stream to {}",
-                          *options_.declared_count, position.chunk_index, points_));
-        }
-        if (options_.max_points > 0 && points_ > options_.max_points) {
-          return ResourceExhaustedError(
-              fmt::format("chunk {} brings the job to {} points, over this server's limit of {} "
-                          "(--max-points-per-job)",
-                          position.chunk_index, points_, options_.max_points));
-        }
+        PCM_ASSIGN_OR_RETURN(PointBatch batch, chunks_.Decode(request.chunk()));
         if (!batch.empty()) return batch;
         break;  // an empty chunk: read on
       }
       case v1::JobRequest::KIND_NOT_SET:
-        return InvalidArgumentError(fmt::format(
-            "message {} of the stream is empty (no header, chunk or end marker)", chunks_ + 1));
+        return InvalidArgumentError(
+            fmt::format("message {} of the stream is empty (no header, chunk or end marker)",
+                        chunks_.chunks() + 1));
     }
   }
 }

@@ -1,10 +1,12 @@
-// A PointSource over the upload half of a job stream: each Next() pulls the next message from
-// the client, so gRPC's flow control makes a fast client wait for a slow job instead of the
-// server buffering the cloud.
+// The upload half of a job stream as the job reads it: one message at a time (MessageReader),
+// one cloud's chunks decoded and counted (CloudChunks), and a PointSource over a Simplify or
+// Refine stream (StreamSource). Each read pulls the next message from the client, so gRPC's flow
+// control makes a fast client wait for a slow job instead of the server buffering the cloud.
 #pragma once
 
 #include <cstdint>
 #include <optional>
+#include <string_view>
 
 #include "core/base/status.h"
 #include "core/io/point_stream.h"
@@ -13,19 +15,58 @@
 namespace pcm::server {
 
 // The upload stream, one message at a time.
-class RequestReader {
+template <typename Request>
+class MessageReader {
  public:
-  virtual ~RequestReader() = default;
+  virtual ~MessageReader() = default;
   // Blocks until the next message arrives: true and `request` filled, or false when the client
   // half-closed. CANCELLED (or DEADLINE_EXCEEDED) when the call ended.
-  virtual Result<bool> Read(v1::JobRequest* request) = 0;
+  virtual Result<bool> Read(Request* request) = 0;
 };
+using RequestReader = MessageReader<v1::JobRequest>;
 
 struct StreamSourceOptions {
   CloudInfo info;                          // format and point count from the header
   Attributes declared;                     // planes every chunk carries (from the header)
   std::optional<uint64_t> declared_count;  // exact count the header promised, if any
   uint64_t max_points = 0;                 // --max-points-per-job; 0 = no limit
+};
+
+// The options for the cloud a CloudHeader describes: its format, comments, planes and declared
+// count, and the job's limit. info.attributes are left empty (positions only): the caller adds
+// the planes its job uses. `field` names the count in messages ("point_count",
+// "original.point_count"). INVALID_ARGUMENT for a declared count of 0, RESOURCE_EXHAUSTED for
+// one over `max_points` (when not 0).
+Result<StreamSourceOptions> CloudSourceOptions(const v1::CloudHeader& cloud, uint64_t max_points,
+                                               std::string_view field = "point_count");
+
+// One cloud's chunks, in order: decodes each (wire::DecodeChunk, naming the chunk) and counts
+// them against the declared count and the job's limit.
+class CloudChunks {
+ public:
+  // Batches get the planes options.info.attributes ∩ options.declared. `job_points_before`:
+  // points the job holds already (another cloud of the same call), counted against max_points.
+  explicit CloudChunks(const StreamSourceOptions& options, uint64_t job_points_before = 0);
+
+  // INVALID_ARGUMENT as wire::DecodeChunk, or when the points pass the declared count;
+  // RESOURCE_EXHAUSTED when the job's points pass max_points. An empty chunk gives an empty
+  // batch.
+  Result<PointBatch> Decode(const v1::PointChunk& chunk);
+  // At the cloud's end: INVALID_ARGUMENT when fewer points came than declared. `ended` says what
+  // ended the cloud, for the message ("the stream ended").
+  Status CheckEnd(std::string_view ended = "the stream ended") const;
+
+  uint64_t chunks() const { return chunks_; }
+  uint64_t points() const { return points_; }
+
+ private:
+  Attributes declared_;
+  Attributes wanted_;
+  std::optional<uint64_t> declared_count_;
+  uint64_t max_points_ = 0;
+  uint64_t job_points_before_ = 0;
+  uint64_t chunks_ = 0;
+  uint64_t points_ = 0;
 };
 
 // Reads chunks after the header until the end marker. Next() returns INVALID_ARGUMENT for a
@@ -39,15 +80,14 @@ class StreamSource final : public PointSource {
   const CloudInfo& info() const override { return options_.info; }
   Result<PointBatch> Next() override;
 
-  uint64_t points_read() const { return points_; }
+  uint64_t points_read() const { return chunks_.points(); }
 
  private:
   Result<PointBatch> NextUnchecked();
 
   RequestReader& reader_;
   StreamSourceOptions options_;
-  uint64_t chunks_ = 0;
-  uint64_t points_ = 0;
+  CloudChunks chunks_;
   bool ended_ = false;
   Status error_;
 };

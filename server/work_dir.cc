@@ -36,7 +36,7 @@ Status WorkDirs::Prepare() {
   return Status::Ok();
 }
 
-Result<std::filesystem::path> WorkDirs::Create(uint64_t job_id, const std::string& description) {
+Result<ScopedWorkDir> WorkDirs::Create(uint64_t job_id, const std::string& description) {
   const std::filesystem::path dir = root_ / fmt::format("job-{}-{}", job_id, getpid());
   std::error_code error;
   std::filesystem::create_directories(dir, error);
@@ -47,12 +47,25 @@ Result<std::filesystem::path> WorkDirs::Create(uint64_t job_id, const std::strin
     Remove(dir);
     return FileSystemError("write", dir / "job.txt", std::make_error_code(std::errc::io_error));
   }
-  return dir;
+  return ScopedWorkDir(dir);
 }
 
 void WorkDirs::Remove(const std::filesystem::path& dir) {
   std::error_code ignored;
   std::filesystem::remove_all(dir, ignored);
+}
+
+ScopedWorkDir& ScopedWorkDir::operator=(ScopedWorkDir&& other) noexcept {
+  if (this != &other) {
+    Reset();
+    dir_ = std::exchange(other.dir_, {});
+  }
+  return *this;
+}
+
+void ScopedWorkDir::Reset() {
+  if (!dir_.empty()) WorkDirs::Remove(dir_);
+  dir_.clear();
 }
 
 }  // namespace pcm::server

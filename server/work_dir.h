@@ -5,10 +5,31 @@
 #include <cstdint>
 #include <filesystem>
 #include <string>
+#include <utility>
 
 #include "core/base/status.h"
 
 namespace pcm::server {
+
+// A job's directory (WorkDirs::Create), removed with everything in it when this is reset or
+// destroyed, however the job ends. Move-only; empty by default.
+class ScopedWorkDir {
+ public:
+  ScopedWorkDir() = default;
+  explicit ScopedWorkDir(std::filesystem::path dir) : dir_(std::move(dir)) {}
+  ScopedWorkDir(ScopedWorkDir&& other) noexcept : dir_(std::exchange(other.dir_, {})) {}
+  ScopedWorkDir& operator=(ScopedWorkDir&& other) noexcept;
+  ScopedWorkDir(const ScopedWorkDir&) = delete;
+  ScopedWorkDir& operator=(const ScopedWorkDir&) = delete;
+  ~ScopedWorkDir() { Reset(); }
+
+  // Removes the directory now (WorkDirs::Remove); empty afterwards.
+  void Reset();
+  const std::filesystem::path& path() const { return dir_; }
+
+ private:
+  std::filesystem::path dir_;
+};
 
 class WorkDirs {
  public:
@@ -19,8 +40,9 @@ class WorkDirs {
   // entries are not touched. RESOURCE_EXHAUSTED / FAILED_PRECONDITION naming the path.
   Status Prepare();
 
-  // A fresh "job-<id>-<pid>" directory holding "job.txt" with `description`.
-  Result<std::filesystem::path> Create(uint64_t job_id, const std::string& description);
+  // A fresh "job-<id>-<pid>" directory holding "job.txt" with `description`, removed when the
+  // result goes.
+  Result<ScopedWorkDir> Create(uint64_t job_id, const std::string& description);
   // Removes a job's directory with everything in it; errors are ignored (swept next start).
   static void Remove(const std::filesystem::path& dir);
 

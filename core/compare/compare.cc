@@ -95,6 +95,13 @@ const char* CompareModeName(CompareMode mode) {
   return "unknown";
 }
 
+std::optional<CompareMode> CompareModeNamed(std::string_view name) {
+  for (CompareMode mode : {CompareMode::kAuto, CompareMode::kCompact, CompareMode::kRefined}) {
+    if (name == CompareModeName(mode)) return mode;
+  }
+  return std::nullopt;
+}
+
 Status ValidateCompareOptions(const CompareOptions& options) {
   if (!(options.compact_below > 0 && options.compact_below <= 1)) {
     return InvalidArgumentError("compact_below " + Number(options.compact_below) +

@@ -10,6 +10,7 @@
 #pragma once
 
 #include <optional>
+#include <string_view>
 
 #include "core/base/job_context.h"
 #include "core/base/status.h"
@@ -28,6 +29,8 @@ enum class CompareMode {
   kRefined = 2,  // thesis §6.2: feature loss and accuracy over the original's octree
 };
 const char* CompareModeName(CompareMode mode);  // "auto", "compact", "refined"
+// The mode CompareModeName names; nullopt for any other text.
+std::optional<CompareMode> CompareModeNamed(std::string_view name);
 
 struct CompareOptions {
   CompareMode mode = CompareMode::kAuto;

@@ -1,5 +1,5 @@
-// client/compare_summary.h: the report as JSON and text (tested here, beside the report itself).
-#include "client/compare_summary.h"
+// core/compare/compare_summary.h: the report as JSON and text.
+#include "core/compare/compare_summary.h"
 
 #include <cstdio>
 
@@ -15,7 +15,7 @@ TEST(CompareSummaryTest, IdenticalCloudsWriteNullPsnrAndTheRefinedTables) {
   const auto model = testing::SampleModel("fandisk.off", 20'000, 3);
   auto r = Compare(model.samples.points, model.samples.points, &model.mesh);
   ASSERT_TRUE(r.ok());
-  const nlohmann::json j = nlohmann::json::parse(client::CompareJson(*r).dump());
+  const nlohmann::json j = nlohmann::json::parse(CompareJson(*r).dump());
   EXPECT_EQ(j["mode"], "refined");
   EXPECT_TRUE(j["psnr"]["d1"]["psnr_db"].is_null());
   EXPECT_TRUE(j["psnr"]["d2"]["psnr_db"].is_null());
@@ -25,7 +25,7 @@ TEST(CompareSummaryTest, IdenticalCloudsWriteNullPsnrAndTheRefinedTables) {
   EXPECT_EQ(j["refined"]["total_rms"], 0.0);
   EXPECT_EQ(j["mesh"]["triangles"], model.mesh.faces.size());
   EXPECT_FALSE(j.contains("compact"));
-  const std::string text = client::CompareText(*r);
+  const std::string text = CompareText(*r);
   std::printf("%s", text.c_str());
   EXPECT_NE(text.find("D1 PSNR        inf"), std::string::npos);
   EXPECT_NE(text.find("Tables 13-14"), std::string::npos);
@@ -42,7 +42,7 @@ TEST(CompareSummaryTest, CompactReportHasTheTable12Columns) {
   }
   auto r = Compare(original, compact, nullptr);
   ASSERT_TRUE(r.ok());
-  const nlohmann::json j = client::CompareJson(*r);
+  const nlohmann::json j = CompareJson(*r);
   EXPECT_EQ(j["mode"], "compact");
   EXPECT_DOUBLE_EQ(j["compact"]["capacity"].get<double>(), 10.0);
   EXPECT_EQ(j["compact"]["cluster_size"], 10);
@@ -51,7 +51,7 @@ TEST(CompareSummaryTest, CompactReportHasTheTable12Columns) {
   }
   EXPECT_TRUE(j["psnr"]["d1"]["psnr_db"].is_number());
   EXPECT_FALSE(j.contains("mesh"));
-  const std::string text = client::CompareText(*r);
+  const std::string text = CompareText(*r);
   std::printf("%s", text.c_str());
   EXPECT_NE(text.find("Table 12"), std::string::npos);
   EXPECT_NE(text.find(" 10.00 %"), std::string::npos);

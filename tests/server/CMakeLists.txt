@@ -10,3 +10,9 @@ add_dependencies(server_test pcm)
 add_test(NAME deploy_manifests_test
          COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_manifests.py ${PROJECT_SOURCE_DIR})
 set_tests_properties(deploy_manifests_test PROPERTIES TIMEOUT 60)
+
+# The Compare RPC: remote and local reports, malformed streams, the token, work dirs.
+pcm_test(compare_rpc_test SOURCES server_fixture.cc compare_rpc_test.cc
+         DEPS pcm_server pcm_remote pcm_compare_summary TIMEOUT 120)
+target_compile_definitions(compare_rpc_test PRIVATE PCM_BINARY="$<TARGET_FILE:pcm>")
+add_dependencies(compare_rpc_test pcm)

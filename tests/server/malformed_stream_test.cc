@@ -38,12 +38,7 @@ class MalformedStreamTest : public ::testing::Test {
   // Sends `requests`, expects `code` and a message containing `words`.
   void Expect(const std::vector<v1::JobRequest>& requests, StatusCode code,
               const std::string& words, size_t jobs_left_running = 0) {
-    const grpc::Status status = SendRaw(server_.address(), requests);
-    EXPECT_EQ(status.error_code(), code) << status.error_message();
-    EXPECT_NE(status.error_message().find(words), std::string::npos)
-        << "message: " << status.error_message() << "\nexpected to contain: " << words;
-    EXPECT_TRUE(server_.WaitForWorkDirEntries(jobs_left_running, 1.0))
-        << "a job left its work dir behind";
+    ExpectRefusal(SendRaw(server_.address(), requests), code, words, server_, jobs_left_running);
   }
 
   void ExpectGoodJobSucceeds() {

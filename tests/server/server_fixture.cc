@@ -70,6 +70,15 @@ v1::JobRequest EndRequest() {
   return request;
 }
 
+void ExpectRefusal(const grpc::Status& status, grpc::StatusCode code, const std::string& words,
+                   const TestServer& server, size_t jobs_left_running) {
+  EXPECT_EQ(status.error_code(), code) << status.error_message();
+  EXPECT_NE(status.error_message().find(words), std::string::npos)
+      << "message: " << status.error_message() << "\nexpected to contain: " << words;
+  EXPECT_TRUE(server.WaitForWorkDirEntries(jobs_left_running, 1.0))
+      << "a job left its work dir behind";
+}
+
 grpc::Status SendRaw(const std::string& address, const std::vector<v1::JobRequest>& requests,
                      std::vector<v1::JobResponse>* responses,
                      const std::vector<std::pair<std::string, std::string>>& metadata) {

@@ -49,6 +49,11 @@ grpc::Status SendRaw(const std::string& address, const std::vector<v1::JobReques
                      std::vector<v1::JobResponse>* responses = nullptr,
                      const std::vector<std::pair<std::string, std::string>>& metadata = {});
 
+// Expects `status` to have `code` and a message containing `words`, and the server's work dir to
+// come down to `jobs_left_running` entries within a second (no job leaves its files behind).
+void ExpectRefusal(const grpc::Status& status, grpc::StatusCode code, const std::string& words,
+                   const TestServer& server, size_t jobs_left_running = 0);
+
 // Samples tests/data/<model> at `count` points into <dir>/<file> (binary PLY with normals).
 std::string WriteSampledModel(const ScratchDir& dir, const std::string& model, size_t count,
                               const std::string& file);

@@ -212,17 +212,5 @@ TEST(ServerTest, RemoteRefineIsByteIdenticalToLocal) {
   EXPECT_EQ(server.WorkDirEntries(), 0u);
 }
 
-TEST(ServerTest, CompareAnswersUnimplemented) {
-  TestServer server;
-  auto channel = grpc::CreateChannel(server.address(), grpc::InsecureChannelCredentials());
-  auto stub = v1::PointCloudService::NewStub(channel);
-  grpc::ClientContext context;
-  v1::CompareResponse response;
-  auto stream = stub->Compare(&context, &response);
-  stream->WritesDone();
-  const grpc::Status status = stream->Finish();
-  EXPECT_EQ(status.error_code(), grpc::StatusCode::UNIMPLEMENTED) << status.error_message();
-}
-
 }  // namespace
 }  // namespace pcm::testing

@@ -1,12 +1,12 @@
-#include "client/compare_summary.h"
-
-#include "client/grouped.h"
+#include "core/compare/compare_summary.h"
 
 #include <cmath>
 
 #include <fmt/format.h>
 
-namespace pcm::client {
+#include "core/text/grouped.h"
+
+namespace pcm {
 namespace {
 
 using nlohmann::json;
@@ -237,4 +237,4 @@ std::string CompareText(const CompareReport& report) {
   return t;
 }
 
-}  // namespace pcm::client
+}  // namespace pcm

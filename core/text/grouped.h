@@ -1,10 +1,10 @@
-// Numbers as people read them in summaries.
+// Numbers as people read them in reports and summaries (the CLI's and the server's).
 #pragma once
 
 #include <cstdint>
 #include <string>
 
-namespace pcm::client {
+namespace pcm {
 
 // 1234567 -> "1,234,567"
 inline std::string Grouped(uint64_t v) {
@@ -16,4 +16,4 @@ inline std::string Grouped(uint64_t v) {
   return out;
 }
 
-}  // namespace pcm::client
+}  // namespace pcm
