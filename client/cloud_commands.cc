@@ -16,6 +16,7 @@
 #endif
 #include "client/render_options.h"
 #include "core/io/mesh_file.h"
+#include "core/io/origin.h"
 #include "core/io/point_file.h"
 #include "core/pipeline/refine_job.h"
 #include "core/render/png.h"
@@ -90,9 +91,10 @@ int RunCompare(const auto& a) {
     return RunRemoteCompare(a.original, a.test, a.mesh, *mode, a.json, a.remote);
   }
 #endif
-  auto original = ReadCloud(a.original);
+  Vec3d original_origin = Vec3d::Zero(), test_origin = Vec3d::Zero();
+  auto original = ReadPointFile(a.original, {}, &original_origin);
   if (!original.ok()) return Fail(original.status());
-  auto test = ReadCloud(a.test);
+  auto test = ReadPointFile(a.test, {}, &test_origin);
   if (!test.ok()) return Fail(test.status());
   std::optional<TriangleMesh> mesh;
   if (!a.mesh.empty()) {
@@ -100,6 +102,7 @@ int RunCompare(const auto& a) {
     if (!read.ok()) return Fail(read.status());
     mesh = std::move(*read);
   }
+  IntoOriginalFrame(original_origin, *test, test_origin, mesh ? &*mesh : nullptr);
   CompareOptions options;
   options.mode = *mode;
   if (!a.json) std::cout << fmt::format("pcm compare: {} against {}\n", a.test, a.original);
@@ -119,9 +122,13 @@ int RunRender(const auto& a) {
   const std::string& png = a.files.back();
   std::vector<PointBatch> clouds;
   std::vector<std::string> captions;
+  Vec3d first_origin = Vec3d::Zero();
   for (const std::string& input : inputs) {
-    auto cloud = ReadCloud(input);
+    Vec3d origin = Vec3d::Zero();
+    auto cloud = ReadPointFile(input, {}, &origin);
     if (!cloud.ok()) return Fail(cloud.status());
+    if (clouds.empty()) first_origin = origin;
+    Rebase(cloud->positions(), origin, first_origin);  // one frame for every panel
     captions.push_back(CaptionFor(input, cloud->size()));
     clouds.push_back(std::move(*cloud));
   }
@@ -136,18 +143,6 @@ int RunRender(const auto& a) {
 }
 
 }  // namespace
-
-Result<PointBatch> ReadCloud(const std::string& path) {
-  PCM_ASSIGN_OR_RETURN(std::unique_ptr<PointSource> source, OpenPointFile(path));
-  PointBatch cloud(source->info().attributes);
-  if (source->info().point_count) cloud.Reserve(*source->info().point_count);
-  while (true) {
-    PCM_ASSIGN_OR_RETURN(PointBatch chunk, source->Next());
-    if (chunk.empty()) break;
-    cloud.AppendAll(chunk);
-  }
-  return cloud;
-}
 
 int PrintComparison(const PointBatch& original, const PointBatch& test, const TriangleMesh* mesh,
                     const CompareOptions& options, bool json, int threads) {

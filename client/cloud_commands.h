@@ -31,9 +31,6 @@ class CloudCommands {
   std::shared_ptr<RenderArgs> render_args_;
 };
 
-// A whole cloud file read into one batch, with the attributes it has.
-Result<PointBatch> ReadCloud(const std::string& path);
-
 // The compare report of `test` against `original`, printed as text or JSON on stdout (used by
 // `pcm compare` and `pcm simplify --report`). Returns the exit code.
 int PrintComparison(const PointBatch& original, const PointBatch& test, const TriangleMesh* mesh,

@@ -138,10 +138,12 @@ int RunSimplify(auto& a) {
       SummaryJson, SummaryText);
   if (code != 0) return code;
   if (a.report) {
-    auto input = ReadCloud(a.input);
+    Vec3d input_origin = Vec3d::Zero(), compact_origin = Vec3d::Zero();
+    auto input = ReadPointFile(a.input, {}, &input_origin);
     if (!input.ok()) return Fail(input.status());
-    auto compact = ReadCloud(a.output);
+    auto compact = ReadPointFile(a.output, {}, &compact_origin);
     if (!compact.ok()) return Fail(compact.status());
+    IntoOriginalFrame(input_origin, *compact, compact_origin, nullptr);
     CompareOptions compare;
     compare.mode = CompareMode::kCompact;
     return PrintComparison(*input, *compact, nullptr, compare, a.json, a.threads);

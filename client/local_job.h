@@ -17,8 +17,10 @@ namespace pcm::client {
 
 // The output every job command writes: binary PLY with normals and feature tags.
 inline SinkFactory PlySinkTo(const std::string& output) {
-  return [output](const std::vector<std::string>& comments) {
-    return OpenPlyWriter(output, PlyWriteOptions{{.normals = true, .features = true}, comments});
+  return [output](const OutputHeader& header) {
+    return OpenPlyWriter(
+        output,
+        PlyWriteOptions{{.normals = true, .features = true}, header.comments, header.origin});
   };
 }
 

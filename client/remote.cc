@@ -13,6 +13,7 @@
 
 #include <fmt/format.h>
 
+#include "core/io/first_chunk_ahead.h"
 #include "grpc/health/v1/health.grpc.pb.h"
 #include "pcm/v1/point_cloud.grpc.pb.h"
 #include "server/service_config.h"
@@ -54,6 +55,7 @@ v1::CloudHeader CloudHeaderOf(const PointSource& source, const Attributes& attri
   if (info.point_count) cloud.set_point_count(*info.point_count);
   cloud.set_format(info.format);
   for (const std::string& c : info.comments) cloud.add_comments(c);
+  *cloud.mutable_origin() = wire::ToProto(info.origin);
   return cloud;
 }
 
@@ -157,7 +159,8 @@ Status RunRemoteJob(const RemoteOptions& remote, bool simplify, PointSource& sou
       case v1::JobResponse::kOutputHeader: {
         const v1::OutputHeader& out = response.output_header();
         Result<std::unique_ptr<PointSink>> opened =
-            open_sink(std::vector<std::string>(out.comments().begin(), out.comments().end()));
+            open_sink({std::vector<std::string>(out.comments().begin(), out.comments().end()),
+                       wire::FromProto(out.origin())});
         if (opened.ok()) {
           sink = std::move(opened).value();
         } else {
@@ -212,11 +215,12 @@ Result<RemoteSimplifyResult> RemoteSimplify(const RemoteOptions& remote, PointSo
                                             const std::function<void(const Progress&)>& on_progress,
                                             int threads) {
   PCM_RETURN_IF_ERROR(ValidateSimplifyOptions(options));
-  v1::JobRequest header = HeaderRequest(source, Attributes{}, threads);  // positions only
+  FirstChunkAhead ahead(source);  // the header carries the origin the first point fixes
+  v1::JobRequest header = HeaderRequest(ahead, Attributes{}, threads);  // positions only
   *header.mutable_header()->mutable_simplify() = wire::ToProto(options);
   RemoteSimplifyResult result;
   PCM_RETURN_IF_ERROR(RunRemoteJob(
-      remote, /*simplify=*/true, source, header, open_sink, on_progress,
+      remote, /*simplify=*/true, ahead, header, open_sink, on_progress,
       [&](const v1::JobResponse& response) {
         result.summary = wire::FromProto(response.simplify_summary());
         return result.summary.stats.output_points;
@@ -230,11 +234,12 @@ Result<RemoteRefineResult> RemoteRefine(const RemoteOptions& remote, PointSource
                                         const std::function<void(const Progress&)>& on_progress,
                                         int threads) {
   PCM_RETURN_IF_ERROR(ValidateRefineOptions(options));
-  v1::JobRequest header = HeaderRequest(source, source.info().attributes, threads);
+  FirstChunkAhead ahead(source);
+  v1::JobRequest header = HeaderRequest(ahead, source.info().attributes, threads);
   *header.mutable_header()->mutable_refine() = wire::ToProto(options);
   RemoteRefineResult result;
   PCM_RETURN_IF_ERROR(RunRemoteJob(
-      remote, /*simplify=*/false, source, header, open_sink, on_progress,
+      remote, /*simplify=*/false, ahead, header, open_sink, on_progress,
       [&](const v1::JobResponse& response) {
         result.summary = wire::FromProto(response.refine_summary());
         return result.summary.stats.output_points;
@@ -349,8 +354,9 @@ Result<RemoteCompareResult> RemoteCompare(const RemoteOptions& remote, PointSour
   std::unique_ptr<grpc::ClientWriter<v1::CompareRequest>> stream =
       stub->Compare(&context, &response);
   RemoteCompareResult result;
+  FirstChunkAhead original_ahead(original), test_ahead(test);  // origins, for the header
   const Status upload =
-      UploadCompare(*stream, original, test, mesh, mode, &result.transfer.bytes_sent);
+      UploadCompare(*stream, original_ahead, test_ahead, mesh, mode, &result.transfer.bytes_sent);
   if (!upload.ok()) context.TryCancel();
   const grpc::Status call_status = stream->Finish();
   result.transfer.seconds_total = SecondsSince(start);

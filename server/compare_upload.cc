@@ -182,6 +182,8 @@ Status CompareUpload::End(CompareInput& input) {
   if (test_->points() == 0) {
     return InvalidArgumentError("test: no points before the end marker came");
   }
+  IntoOriginalFrame(original_options_.info.origin, input.test, test_options_.info.origin,
+                    input.mesh ? &*input.mesh : nullptr);
   return Status::Ok();
 }
 

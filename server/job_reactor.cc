@@ -195,11 +195,13 @@ class JobReactor final : public grpc::ServerBidiReactor<v1::JobRequest, v1::JobR
 
   // Both jobs write positions, normals and feature tags.
   SinkFactory OpenSink() {
-    return [this](const std::vector<std::string>& comments) -> Result<std::unique_ptr<PointSink>> {
+    return [this](const OutputHeader& header) -> Result<std::unique_ptr<PointSink>> {
       const Attributes output{.normals = true, .features = true};
       v1::JobResponse message;
-      *message.mutable_output_header()->mutable_attributes() = wire::ToProto(output);
-      for (const std::string& c : comments) message.mutable_output_header()->add_comments(c);
+      v1::OutputHeader* out = message.mutable_output_header();
+      *out->mutable_attributes() = wire::ToProto(output);
+      for (const std::string& c : header.comments) out->add_comments(c);
+      *out->mutable_origin() = wire::ToProto(header.origin);
       if (!Send(std::move(message), /*wait=*/true)) return Stopped();
       return std::unique_ptr<PointSink>(std::make_unique<StreamSink>(*this, output));
     };

@@ -26,6 +26,7 @@ Result<StreamSourceOptions> CloudSourceOptions(const v1::CloudHeader& cloud, uin
   StreamSourceOptions options;
   options.info.format = cloud.format().empty() ? "pcm stream" : cloud.format();
   options.info.comments.assign(cloud.comments().begin(), cloud.comments().end());
+  options.info.origin = wire::FromProto(cloud.origin());
   options.declared = wire::FromProto(cloud.attributes());
   options.max_points = max_points;
   if (cloud.has_point_count()) {

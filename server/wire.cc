@@ -282,9 +282,7 @@ v1::RefineOptions ToProto(const RefineOptions& in) {
   return out;
 }
 
-namespace {
-
-v1::Vec3d ToVec3d(const Vec3d& v) {
+v1::Vec3d ToProto(const Vec3d& v) {
   v1::Vec3d out;
   out.set_x(v.x());
   out.set_y(v.y());
@@ -292,7 +290,7 @@ v1::Vec3d ToVec3d(const Vec3d& v) {
   return out;
 }
 
-}  // namespace
+Vec3d FromProto(const v1::Vec3d& v) { return Vec3d(v.x(), v.y(), v.z()); }
 
 v1::RefineSummary ToProto(const RefineJobSummary& summary) {
   const RefineStats& s = summary.stats;
@@ -313,8 +311,8 @@ v1::RefineSummary ToProto(const RefineJobSummary& summary) {
   added->set_flat(s.added_by_feature[0]);
   added->set_crease(s.added_by_feature[1]);
   added->set_corner(s.added_by_feature[2]);
-  *out.mutable_input_extent() = ToVec3d(s.input_extent);
-  *out.mutable_output_extent() = ToVec3d(s.output_extent);
+  *out.mutable_input_extent() = ToProto(s.input_extent);
+  *out.mutable_output_extent() = ToProto(s.output_extent);
   out.set_extent_change(s.extent_change);
   out.set_mean_projection(s.mean_projection);
   v1::RefineTimings* t = out.mutable_seconds();
@@ -339,8 +337,8 @@ RefineJobSummary FromProto(const v1::RefineSummary& in) {
   }
   const v1::FeatureCounts& f = in.added_by_feature();
   s.added_by_feature = {f.flat(), f.crease(), f.corner()};
-  s.input_extent = Vec3d(in.input_extent().x(), in.input_extent().y(), in.input_extent().z());
-  s.output_extent = Vec3d(in.output_extent().x(), in.output_extent().y(), in.output_extent().z());
+  s.input_extent = FromProto(in.input_extent());
+  s.output_extent = FromProto(in.output_extent());
   s.extent_change = in.extent_change();
   s.mean_projection = in.mean_projection();
   out.seconds_read = in.seconds().read();

@@ -35,6 +35,8 @@ Status FromGrpcStatus(const grpc::Status& status);
 
 v1::Attributes ToProto(const Attributes& attributes);
 Attributes FromProto(const v1::Attributes& attributes);
+v1::Vec3d ToProto(const Vec3d& v);
+Vec3d FromProto(const v1::Vec3d& v);
 
 // Points [begin, end) of `points` into `chunk`, with the planes `attributes` names.
 // REQUIRES: begin <= end <= points.size(), points carries `attributes`.

@@ -10,6 +10,7 @@
 
 #include "core/geometry/box.h"
 #include "core/geometry/kd_tree.h"
+#include "core/io/origin.h"
 
 namespace pcm {
 namespace {
@@ -190,6 +191,12 @@ Result<CompareReport> Compare(const PointBatch& original, const PointBatch& test
   context.Report(Phase::kAnalyze, 3, 3);
   report.seconds_total = SecondsSince(start);
   return report;
+}
+
+void IntoOriginalFrame(const Vec3d& original_origin, PointBatch& test, const Vec3d& test_origin,
+                       TriangleMesh* mesh) {
+  Rebase(test.positions(), test_origin, original_origin);
+  if (mesh != nullptr) Rebase(mesh->vertices, Vec3d::Zero(), original_origin);
 }
 
 }  // namespace pcm

@@ -62,6 +62,12 @@ struct CompareReport {
   double seconds_total = 0;
 };
 
+// Puts `test` (offsets from `test_origin`) and `mesh` (absolute coordinates; may be null) into
+// the original's frame (offsets from `original_origin`; CloudInfo::origin), so that Compare
+// measures the same absolute points whatever origins the clouds were read with.
+void IntoOriginalFrame(const Vec3d& original_origin, PointBatch& test, const Vec3d& test_origin,
+                       TriangleMesh* mesh);
+
 // Compares `test` against `original`. `mesh` (may be null) is the surface the original was taken
 // from; the test cloud's distances to it are reported too. Uses positions, the original's normals
 // (for D2, when it has them) and the test cloud's feature tags (compact mode, when it has them).

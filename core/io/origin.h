@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cmath>
+#include <span>
 
 #include "core/geometry/point_batch.h"
 
@@ -23,6 +24,13 @@ inline Vec3d OriginFor(const Vec3d& first) {
     return Vec3d::Zero();
   }
   return first.array().round().matrix();
+}
+
+// Moves offsets from origin `from` to origin `to` (the same absolute points), in double.
+inline void Rebase(std::span<Vec3f> positions, const Vec3d& from, const Vec3d& to) {
+  if (from == to) return;
+  const Vec3d shift = from - to;
+  for (Vec3f& p : positions) p = (p.cast<double>() + shift).cast<float>();
 }
 
 }  // namespace pcm

@@ -82,8 +82,9 @@ Result<PointBatch> ReadPointFile(const std::string& path, const ReadOptions& opt
 }
 
 Status WritePlyFile(const std::string& path, const PointBatch& points,
-                    const std::vector<std::string>& comments) {
-  PlyWriteOptions options{.attributes = points.attributes(), .comments = comments};
+                    const std::vector<std::string>& comments, const Vec3d& origin) {
+  PlyWriteOptions options{
+      .attributes = points.attributes(), .comments = comments, .origin = origin};
   PCM_ASSIGN_OR_RETURN(std::unique_ptr<PointSink> sink, OpenPlyWriter(path, options));
   PCM_RETURN_IF_ERROR(sink->Write(points));
   return sink->Commit();

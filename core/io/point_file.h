@@ -65,6 +65,7 @@ Result<PointBatch> ReadPointFile(const std::string& path, const ReadOptions& opt
 
 // Writes a whole batch as binary PLY with the batch's own attributes.
 Status WritePlyFile(const std::string& path, const PointBatch& points,
-                    const std::vector<std::string>& comments = {});
+                    const std::vector<std::string>& comments = {},
+                    const Vec3d& origin = Vec3d::Zero());
 
 }  // namespace pcm

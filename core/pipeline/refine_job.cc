@@ -69,7 +69,8 @@ Result<RefineJobSummary> RunRefineJob(PointSource& source, const SinkFactory& op
     start = Clock::now();
     PCM_ASSIGN_OR_RETURN(
         std::unique_ptr<PointSink> sink,
-        open_sink(RefineHeaderComments(options, input_points, options.original_points)));
+        open_sink({RefineHeaderComments(options, input_points, options.original_points),
+                   source.info().origin}));
     PCM_RETURN_IF_ERROR(pipeline_internal::WriteAll(result.points, *sink, context));
     summary.seconds_write = SecondsSince(start);
     return summary;

@@ -44,8 +44,9 @@ Result<SimplifyJobSummary> RunSimplifyJob(PointSource& source, const SinkFactory
     PCM_ASSIGN_OR_RETURN(SimplifyResult result, Simplify(std::move(cloud), options, context));
     summary.stats = result.stats;
     start = Clock::now();
-    PCM_ASSIGN_OR_RETURN(std::unique_ptr<PointSink> sink,
-                         open_sink(SimplifyHeaderComments(options, original_points)));
+    PCM_ASSIGN_OR_RETURN(
+        std::unique_ptr<PointSink> sink,
+        open_sink({SimplifyHeaderComments(options, original_points), source.info().origin}));
     PCM_RETURN_IF_ERROR(pipeline_internal::WriteAll(result.points, *sink, context));
     summary.seconds_write = SecondsSince(start);
     return summary;

@@ -113,6 +113,26 @@ TEST(CompareTest, CloudAgainstItself) {
   EXPECT_EQ(f.total_rms, 0);
 }
 
+// Clouds read with different origins (georeferenced files) and a mesh in absolute coordinates
+// are put in the original's frame before comparing: the same cloud, read twice with origins a
+// few units apart, compares as itself.
+TEST(CompareTest, CloudsWithDifferentOriginsCompareInTheOriginalsFrame) {
+  auto model = testing::SampleModel("fandisk.off", 20'000, 7);
+  const Vec3d place(1'000, 2'000, 0);  // where the model lies, absolute
+  const Vec3d original_origin = place, test_origin = place + Vec3d(3, -2, 1);
+  PointBatch original = model.samples.points.Clone(), test = model.samples.points.Clone();
+  for (Vec3f& p : test.positions()) p = (p.cast<double>() + place - test_origin).cast<float>();
+  TriangleMesh mesh = model.mesh;  // absolute, as a mesh file holds it
+  for (Vec3f& v : mesh.vertices) v = (v.cast<double>() + place).cast<float>();
+  IntoOriginalFrame(original_origin, test, test_origin, &mesh);
+  auto r = Compare(original, test, &mesh);
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  EXPECT_LT(r->metrics.normalised.hausdorff, 1e-6);  // float rounding of small offsets
+  ASSERT_TRUE(r->mesh.has_value());
+  // The mesh's own float coordinates near 2 000 are 1.2e-4 apart.
+  EXPECT_LT(r->mesh->normalised.max, 1e-4);
+}
+
 // The whole compact path on the bunny at 1 M points, simplified to 10 %, with the mesh: timed.
 TEST(CompareTest, SimplifiedBunnyAtOneMillionPoints) {
   const auto model = testing::SampleModel("bunny.off", 1'000'000, 7);

@@ -99,10 +99,10 @@ grpc::Status SendRaw(const std::string& address, const std::vector<v1::JobReques
 }
 
 std::string WriteSampledModel(const ScratchDir& dir, const std::string& model, size_t count,
-                              const std::string& file) {
+                              const std::string& file, const Vec3d& origin) {
   SampledModel sampled = SampleModel(model, count);
   const std::string path = dir.File(file);
-  const Status written = WritePlyFile(path, sampled.samples.points);
+  const Status written = WritePlyFile(path, sampled.samples.points, {}, origin);
   EXPECT_TRUE(written.ok()) << written.ToString();
   return path;
 }
@@ -110,8 +110,10 @@ std::string WriteSampledModel(const ScratchDir& dir, const std::string& model, s
 namespace {
 
 SinkFactory PlySink(const std::string& output) {
-  return [output](const std::vector<std::string>& comments) {
-    return OpenPlyWriter(output, PlyWriteOptions{{.normals = true, .features = true}, comments});
+  return [output](const OutputHeader& header) {
+    return OpenPlyWriter(
+        output,
+        PlyWriteOptions{{.normals = true, .features = true}, header.comments, header.origin});
   };
 }
 

@@ -54,9 +54,10 @@ grpc::Status SendRaw(const std::string& address, const std::vector<v1::JobReques
 void ExpectRefusal(const grpc::Status& status, grpc::StatusCode code, const std::string& words,
                    const TestServer& server, size_t jobs_left_running = 0);
 
-// Samples tests/data/<model> at `count` points into <dir>/<file> (binary PLY with normals).
+// Samples tests/data/<model> at `count` points into <dir>/<file> (binary PLY with normals),
+// moved by `origin` (then written as double x y z).
 std::string WriteSampledModel(const ScratchDir& dir, const std::string& model, size_t count,
-                              const std::string& file);
+                              const std::string& file, const Vec3d& origin = Vec3d::Zero());
 
 // The CLI's two paths: `pcm simplify IN OUT` in process, and with --server.
 Result<SimplifyJobSummary> SimplifyLocally(const std::string& input, const std::string& output,

@@ -55,6 +55,10 @@ TEST(ServerTest, RemoteOutputIsByteIdenticalToLocal) {
        {.target_points = 7'000, .seed = 5}},
       {"building", DataPath("building.ply"), {.rate = 0.2}},  // ascii PLY
       {"kitten", DataPath("kitten.xyz"), {.rate = 0.3}},      // no declared point count
+      // Georeferenced: the origin travels up in the cloud's header and down in the output's.
+      {"georeferenced",
+       WriteSampledModel(dir, "bunny.off", 50'000, "geo.ply", Vec3d(500'000, 4'500'000, 100)),
+       {.rate = 0.1}},
   };
   for (const Case& c : cases) ExpectSameAsLocal(server.Remote(), dir, c);
   EXPECT_EQ(server.WorkDirEntries(), 0u);
@@ -177,8 +181,10 @@ TEST(ServerTest, RemoteRefineIsByteIdenticalToLocal) {
   const std::string compact = dir.File("compact.ply");
   ASSERT_TRUE(SimplifyLocally(dense, compact, {.rate = 0.1}).ok());
   auto sink = [](const std::string& path) -> SinkFactory {
-    return [path](const std::vector<std::string>& comments) {
-      return OpenPlyWriter(path, PlyWriteOptions{{.normals = true, .features = true}, comments});
+    return [path](const OutputHeader& header) {
+      return OpenPlyWriter(
+          path,
+          PlyWriteOptions{{.normals = true, .features = true}, header.comments, header.origin});
     };
   };
   RefineOptions by_factor, by_rate;  // rate needs the compact file's original_points comment
