@@ -55,9 +55,14 @@ Octree Octree::Build(PointBatch& points, const OctreeOptions& options) {
 }
 
 Octree Octree::Build(PointBatch& points, const Cube& root, const OctreeOptions& options) {
+  return BuildSubtree(points, root, NodeKey(), options);
+}
+
+Octree Octree::BuildSubtree(PointBatch& points, const Cube& root, NodeKey start,
+                            const OctreeOptions& options) {
   Octree tree;
   tree.root_ = root;
-  tree.leaves_ = octree_internal::BuildLeaves(points, root, options);
+  tree.leaves_ = octree_internal::BuildLeaves(points, root, start, options);
   return tree;
 }
 

@@ -75,6 +75,9 @@ class Octree {
   // Builds the tree over `points` and reorders them in place (all attributes) so that each
   // leaf's points are contiguous and leaves appear in Morton order (ascending
   // NodeKey::MortonBegin()); empty nodes are never created, so zero points give zero leaves.
+  // Within a leaf, points are in a canonical order (by finest cell, then by their values), so the
+  // order does not depend on the input's: a tile of the cloud gives the same leaves, point for
+  // point, as the whole cloud there (BuildSubtree).
   // Deterministic: the result does not depend on the number of threads. Runs in parallel with
   // TBB. Memory besides the batch: the tree (16 bytes a leaf) and, while building, up to
   // 2.4 MB of scratch per thread. Time O(N * depth).
@@ -83,6 +86,12 @@ class Octree {
   // As above with a given root cube (refinement's shifted cube, tiles of a global tree).
   // Points should lie inside `root`; any outside are clamped into its boundary cells (CellOf).
   static Octree Build(PointBatch& points, const Cube& root, const OctreeOptions& options);
+  // The subtree of node `start` of the tree over `root`: for the points of that node (a tile,
+  // core/tiles), the leaves the whole cloud's tree has there, with their points in the same
+  // order. REQUIRES: every point lies in `start`'s cell; the parent of `start` would hold more
+  // than leaf_capacity points in the whole cloud (else `start` is not a node of its tree).
+  static Octree BuildSubtree(PointBatch& points, const Cube& root, NodeKey start,
+                             const OctreeOptions& options);
 
   const Cube& root() const { return root_; }
   std::span<const Leaf> leaves() const { return leaves_; }

@@ -8,7 +8,9 @@
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
 #include <array>
+#include <bit>
 #include <cassert>
 #include <cmath>
 #include <tuple>
@@ -46,10 +48,11 @@ class Builder {
     assert(max_depth_ >= 0 && max_depth_ <= kMaxOctreeDepth);
   }
 
-  std::vector<Leaf> Run() {
+  std::vector<Leaf> Run(NodeKey start) {
     std::vector<Leaf> leaves;
     const auto n = static_cast<uint32_t>(positions_.size());
-    if (n > 0) BuildNode(0, n, NodeKey(), nullptr, leaves);
+    if (n > 0) BuildNode(0, n, start, nullptr, leaves);
+    OrderWithinLeaves(leaves);
     return leaves;
   }
 
@@ -158,6 +161,57 @@ class Builder {
     }
   }
 
+  // ---- The canonical order within leaves.
+
+  // Large nodes are partitioned in place by swaps, which is not stable: a point's place in its
+  // leaf would depend on the points of the whole node. Sorting each leaf by finest cell, then by
+  // the values' bits, makes it depend on the leaf's points alone.
+  void OrderWithinLeaves(const std::vector<Leaf>& leaves) {
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, leaves.size(), 1024), [&](const auto& range) {
+      std::vector<uint32_t> order;
+      std::vector<uint64_t> codes;
+      Scratch& s = scratch_.local();
+      for (size_t l = range.begin(); l != range.end(); ++l) {
+        const Leaf& leaf = leaves[l];
+        if (leaf.count < 2) continue;
+        codes.resize(leaf.count);
+        order.resize(leaf.count);
+        for (uint32_t k = 0; k < leaf.count; ++k) {
+          const Cell q = Quantize(positions_[leaf.begin + k]);
+          codes[k] = MortonSpread3(q.x) << 2 | MortonSpread3(q.y) << 1 | MortonSpread3(q.z);
+          order[k] = k;
+        }
+        std::sort(order.begin(), order.end(),
+                  [&](uint32_t a, uint32_t b) { return Before(leaf.begin, codes, a, b); });
+        if (std::is_sorted(order.begin(), order.end())) continue;
+        Gather(positions_.subspan(leaf.begin, leaf.count), order, s.vectors);
+        if (!normals_.empty()) Gather(normals_.subspan(leaf.begin, leaf.count), order, s.vectors);
+        if (!features_.empty()) {
+          Gather(features_.subspan(leaf.begin, leaf.count), order, s.features);
+        }
+      }
+    });
+  }
+
+  // Whether point a of a leaf (from `first`) comes before point b: by code, then by the bits of
+  // position, normal and tag, so that only identical points tie (and then either order is the
+  // same batch).
+  bool Before(uint32_t first, const std::vector<uint64_t>& codes, uint32_t a, uint32_t b) const {
+    if (codes[a] != codes[b]) return codes[a] < codes[b];
+    auto bits = [](const Vec3f& v) {
+      return std::array<uint32_t, 3>{std::bit_cast<uint32_t>(v.x()), std::bit_cast<uint32_t>(v.y()),
+                                     std::bit_cast<uint32_t>(v.z())};
+    };
+    const auto pa = bits(positions_[first + a]), pb = bits(positions_[first + b]);
+    if (pa != pb) return pa < pb;
+    if (!normals_.empty()) {
+      const auto na = bits(normals_[first + a]), nb = bits(normals_[first + b]);
+      if (na != nb) return na < nb;
+    }
+    if (!features_.empty()) return features_[first + a] < features_[first + b];
+    return false;
+  }
+
   // ---- Small subtrees, from Morton codes.
 
   // Builds the subtree of `key` over points [begin, end).
@@ -260,8 +314,9 @@ class Builder {
 
 }  // namespace
 
-std::vector<Leaf> BuildLeaves(PointBatch& points, const Cube& root, const OctreeOptions& options) {
-  return Builder(points, root, options).Run();
+std::vector<Leaf> BuildLeaves(PointBatch& points, const Cube& root, NodeKey start,
+                              const OctreeOptions& options) {
+  return Builder(points, root, options).Run(start);
 }
 
 }  // namespace pcm::octree_internal

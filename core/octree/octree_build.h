@@ -20,7 +20,9 @@ inline uint32_t QuantizeAxis(float p, double min, double scale, double max_cell)
   return static_cast<uint32_t>(std::min(std::max(0.0, s), max_cell));
 }
 
-// The leaves of Octree::Build, in Morton order; reorders `points` in place.
-std::vector<Leaf> BuildLeaves(PointBatch& points, const Cube& root, const OctreeOptions& options);
+// The leaves of Octree::BuildSubtree under `start`, in Morton order, each leaf's points in the
+// canonical order; reorders `points` in place.
+std::vector<Leaf> BuildLeaves(PointBatch& points, const Cube& root, NodeKey start,
+                              const OctreeOptions& options);
 
 }  // namespace pcm::octree_internal

@@ -84,6 +84,39 @@ TEST(TilePlanTest, TilesPartitionTheCloudIntoNodesOfTheGlobalOctree) {
   }
 }
 
+// What makes tiles exact: each tile's own subtree, built from the tile's points alone (in input
+// order), has the whole cloud's leaves there, point for point.
+TEST(TilePlanTest, EachTilesSubtreeIsTheGlobalTreeThere) {
+  const auto model = testing::SampleModel("fandisk.off", 200'000, 5);
+  const PointBatch& input = model.samples.points;
+  const Cube root = Cube::Around(BoundingBox(input.positions()), 1e-3);
+  const TilePlan plan = PlanTiles(CountInChunks(input, root, 6, 4096), 3'000);
+  ASSERT_GT(plan.tiles.size(), 50u);
+  PointBatch whole = input.Clone();
+  const Octree global = Octree::Build(whole, root, OctreeOptions{});
+
+  std::vector<PointBatch> tiles;
+  for (size_t t = 0; t < plan.tiles.size(); ++t) tiles.emplace_back(input.attributes());
+  for (size_t i = 0; i < input.size(); ++i) {
+    tiles[plan.TileOf(root, input.positions()[i])].AppendFrom(input, i);
+  }
+  size_t next_leaf = 0;
+  for (size_t t = 0; t < plan.tiles.size(); ++t) {
+    const Octree tile = Octree::BuildSubtree(tiles[t], root, plan.tiles[t].key, OctreeOptions{});
+    for (const Leaf& leaf : tile.leaves()) {
+      ASSERT_LT(next_leaf, global.leaves().size());
+      const Leaf& expected = global.leaves()[next_leaf++];
+      ASSERT_EQ(leaf.key, expected.key) << "tile " << t;
+      ASSERT_EQ(leaf.count, expected.count) << "tile " << t;
+      for (uint32_t k = 0; k < leaf.count; ++k) {
+        ASSERT_EQ(tiles[t].positions()[leaf.begin + k], whole.positions()[expected.begin + k]);
+        ASSERT_EQ(tiles[t].normals()[leaf.begin + k], whole.normals()[expected.begin + k]);
+      }
+    }
+  }
+  EXPECT_EQ(next_leaf, global.leaves().size());
+}
+
 TEST(TilePlanTest, SmallCloudIsOneTileAndDenseCellsAreOversized) {
   auto model = testing::SampleModel("bunny.off", 5'000, 1);
   const PointBatch& cloud = model.samples.points;
