@@ -11,7 +11,7 @@
 namespace pcm {
 
 // A leaf's local geometry, derived from its features, with all normals in one local orientation
-// (the leaf's sign from OrientLeaves flips them together).
+// (the leaf's sign from LeafOrienter flips them together).
 struct LeafGeometry {
   LeafClass leaf_class =
       LeafClass::kFlat;           // kSpecial is never used here: a lone special leaf is flat

@@ -6,8 +6,6 @@
 #include <cmath>
 #include <numeric>
 
-#include <tbb/parallel_for.h>
-
 namespace pcm {
 namespace {
 
@@ -192,16 +190,6 @@ std::vector<int8_t> LeafOrienter::Finish() {
     sign[leaf] = static_cast<int8_t>(sign[leaf] * flip[part_of(leaf)]);
   }
   return sign;
-}
-
-std::vector<int8_t> OrientLeaves(const LeafFrames& frames, const Octree& octree) {
-  LeafOrienter orienter(frames);
-  tbb::parallel_for(uint32_t{0}, orienter.blocks(), [&](uint32_t block) {
-    AdjacencyRows rows;
-    octree.AdjacentRange(orienter.BlockBegin(block), orienter.BlockEnd(block), rows);
-    orienter.OrientBlock(block, rows);
-  });
-  return orienter.Finish();
 }
 
 }  // namespace pcm

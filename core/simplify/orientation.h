@@ -27,8 +27,9 @@ struct LeafFrames {
 // normals are and how tangent the step between their centroids is, so orientation does not jump
 // across a thin sheet to its other side. Deterministic; O(leaves + links).
 //
-// A caller that computes the blocks' adjacency anyway shares it: OrientBlock each block (in any
-// order, in parallel) once its leaves' normals are final, then Finish once all are.
+// The caller supplies each block's adjacency (Octree::AdjacentRange), which it computes anyway:
+// OrientBlock each block (in any order, in parallel) once its leaves' normals are final, then
+// Finish once all are.
 class LeafOrienter {
  public:
   static constexpr uint32_t kBlockLeaves = 4096;
@@ -60,8 +61,5 @@ class LeafOrienter {
   std::vector<std::vector<uint32_t>> block_parts_;  // each part's seed, its highest leaf
   std::vector<std::vector<CrossLink>> block_links_;
 };
-
-// Both levels, computing the adjacency itself.
-std::vector<int8_t> OrientLeaves(const LeafFrames& frames, const Octree& octree);
 
 }  // namespace pcm
