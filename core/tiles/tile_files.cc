@@ -68,8 +68,13 @@ Status TileFiles::Flush() {
 
 Result<PointBatch> TileFiles::Read(size_t tile) const {
   if (!error_.ok()) return error_;
+  if (!buffers_[tile].empty()) {
+    return FailedPreconditionError(PathOf(tile).string() + ": " +
+                                   std::to_string(buffers_[tile].size() / record_bytes_) +
+                                   " points are still buffered: Flush() before reading");
+  }
   PCM_ASSIGN_OR_RETURN(std::vector<uint8_t> bytes, storage_.Read(PathOf(tile)));
-  if (bytes.size() != counts_[tile] * record_bytes_ || !buffers_[tile].empty()) {
+  if (bytes.size() != counts_[tile] * record_bytes_) {
     return DataLossError(PathOf(tile).string() + ": holds " + std::to_string(bytes.size()) +
                          " bytes, expected " + std::to_string(counts_[tile] * record_bytes_) +
                          " (" + std::to_string(counts_[tile]) + " points)");

@@ -70,6 +70,11 @@ TEST(TileFilesTest, EveryPointComesBackInItsTileInOrder) {
       expected[t].push_back(i);
       ASSERT_TRUE(files.Add(t, d.cloud, i).ok());
     }
+    // Before Flush, a tile with a partly filled buffer cannot be read.
+    size_t partial = 0;
+    while (partial < files.tiles() && files.points(partial) % (4096 / 24) == 0) ++partial;
+    ASSERT_LT(partial, files.tiles());
+    EXPECT_EQ(files.Read(partial).status().code(), StatusCode::kFailedPrecondition);
     ASSERT_TRUE(files.Flush().ok());
     EXPECT_EQ(files.bytes_on_disk(), d.cloud.size() * 24);
     for (size_t t = 0; t < d.plan.tiles.size(); ++t) {
