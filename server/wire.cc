@@ -358,7 +358,7 @@ v1::Progress ToProto(const Progress& progress) {
 
 Progress FromProto(const v1::Progress& progress) {
   const int phase =
-      std::clamp(static_cast<int>(progress.phase()), 0, static_cast<int>(Phase::kWrite));
+      std::clamp(static_cast<int>(progress.phase()), 0, static_cast<int>(Phase::kDistribute));
   return {static_cast<Phase>(phase), progress.done(), progress.total()};
 }
 

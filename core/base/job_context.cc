@@ -16,6 +16,12 @@ const char* PhaseName(Phase phase) {
       return "write";
     case Phase::kRefine:
       return "refine";
+    case Phase::kSpill:
+      return "spill";
+    case Phase::kPartition:
+      return "partition";
+    case Phase::kDistribute:
+      return "distribute";
   }
   return "unknown";
 }

@@ -17,6 +17,9 @@ enum class Phase : int {
   kSelect = 3,
   kWrite = 4,
   kRefine = 5,
+  kSpill = 6,       // tiled engine pass 1: the input to disk, with its box and count
+  kPartition = 7,   // pass 2: points per coarse cell, cells merged into tiles
+  kDistribute = 8,  // pass 3: each point to its tile's file
 };
 
 const char* PhaseName(Phase phase);

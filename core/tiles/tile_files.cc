@@ -1,8 +1,9 @@
 #include "core/tiles/tile_files.h"
 
 #include <algorithm>
-#include <cstring>
 #include <string>
+
+#include "core/tiles/tile_records.h"
 
 namespace pcm {
 
@@ -11,8 +12,7 @@ TileFiles::TileFiles(TileStorage& storage, std::filesystem::path dir, size_t til
     : storage_(storage),
       dir_(std::move(dir)),
       attributes_(attributes),
-      record_bytes_(sizeof(Vec3f) + (attributes.normals ? sizeof(Vec3f) : 0) +
-                    (attributes.features ? sizeof(Feature) : 0)),
+      record_bytes_(tiles_internal::RecordBytes(attributes)),
       buffer_records_(std::max<size_t>(1, buffer_bytes / record_bytes_)),
       buffers_(tiles),
       counts_(tiles, 0),
@@ -34,14 +34,7 @@ Status TileFiles::Add(size_t tile, const PointBatch& chunk, size_t i) {
   if (buffer.empty()) buffer.reserve(buffer_records_ * record_bytes_);
   const size_t at = buffer.size();
   buffer.resize(at + record_bytes_);
-  uint8_t* out = buffer.data() + at;
-  std::memcpy(out, chunk.positions()[i].data(), sizeof(Vec3f));
-  out += sizeof(Vec3f);
-  if (attributes_.normals) {
-    std::memcpy(out, chunk.normals()[i].data(), sizeof(Vec3f));
-    out += sizeof(Vec3f);
-  }
-  if (attributes_.features) *out = static_cast<uint8_t>(chunk.features()[i]);
+  tiles_internal::EncodeRecord(chunk, i, attributes_, buffer.data() + at);
   ++counts_[tile];
   if (buffer.size() >= buffer_records_ * record_bytes_) return FlushTile(tile);
   return Status::Ok();
@@ -80,17 +73,7 @@ Result<PointBatch> TileFiles::Read(size_t tile) const {
                          " (" + std::to_string(counts_[tile]) + " points)");
   }
   PointBatch points(attributes_);
-  points.Resize(counts_[tile]);
-  const uint8_t* in = bytes.data();
-  for (size_t i = 0; i < counts_[tile]; ++i) {
-    std::memcpy(points.positions()[i].data(), in, sizeof(Vec3f));
-    in += sizeof(Vec3f);
-    if (attributes_.normals) {
-      std::memcpy(points.normals()[i].data(), in, sizeof(Vec3f));
-      in += sizeof(Vec3f);
-    }
-    if (attributes_.features) points.features()[i] = static_cast<Feature>(*in++);
-  }
+  tiles_internal::DecodeRecords(bytes, attributes_, points);
   return points;
 }
 

@@ -1,7 +1,8 @@
 // The tiled engine's distribute pass (PotreeConverter 2's "distribute to chunk files"): points go
 // to their tile's file through a small buffer a tile, and each tile is read back whole when it is
 // processed. Records are the points' planes in order: x y z float32, then nx ny nz float32 and a
-// feature byte when the attributes have them, little-endian as in memory.
+// feature byte when the attributes have them, little-endian as in memory (core/tiles/
+// tile_records.h, shared with the spill).
 #pragma once
 
 #include <cstdint>

@@ -71,6 +71,28 @@ class LocalStorage final : public TileStorage {
     return bytes;
   }
 
+  Result<std::vector<uint8_t>> ReadRange(const std::filesystem::path& path, uint64_t offset,
+                                         size_t bytes) const override {
+    const Descriptor fd(::open(path.c_str(), O_RDONLY | O_CLOEXEC));
+    if (fd.get() < 0) return ErrnoStatus(path, "open for reading", errno);
+    std::vector<uint8_t> out(bytes);
+    size_t done = 0;
+    while (done < bytes) {
+      const ssize_t n =
+          ::pread(fd.get(), out.data() + done, bytes - done, static_cast<off_t>(offset + done));
+      if (n < 0) {
+        const int error = errno;
+        if (error == EINTR) continue;
+        const std::string what = "read at byte " + std::to_string(offset + done);
+        return ErrnoStatus(path, what.c_str(), error);
+      }
+      if (n == 0) break;
+      done += static_cast<size_t>(n);
+    }
+    out.resize(done);
+    return out;
+  }
+
   void Remove(const std::filesystem::path& path) override { ::unlink(path.c_str()); }
 };
 

@@ -20,11 +20,16 @@ class TileStorage {
   virtual Status Append(const std::filesystem::path& path, std::span<const uint8_t> bytes) = 0;
   // The whole file (empty when it does not exist).
   virtual Result<std::vector<uint8_t>> Read(const std::filesystem::path& path) const = 0;
+  // Up to `bytes` bytes of the file at `path` from byte `offset`: fewer only where the file ends
+  // first (none at or past its end). Unlike Read, a missing file is NOT_FOUND. Errors name the
+  // path.
+  virtual Result<std::vector<uint8_t>> ReadRange(const std::filesystem::path& path, uint64_t offset,
+                                                 size_t bytes) const = 0;
   // Removes the file; a missing file is not an error.
   virtual void Remove(const std::filesystem::path& path) = 0;
 };
 
-// The local file system, through POSIX calls (O_APPEND writes, EINTR retried).
+// The local file system, through POSIX calls (O_APPEND writes, pread for ranges, EINTR retried).
 std::unique_ptr<TileStorage> LocalTileStorage();
 
 }  // namespace pcm

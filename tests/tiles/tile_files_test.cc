@@ -12,33 +12,13 @@
 #include "core/tiles/tile_plan.h"
 #include "tests/support/models.h"
 #include "tests/support/test_support.h"
+#include "tests/tiles/fault_storage.h"
 
 namespace pcm {
 namespace {
 
+using testing::FaultyStorage;
 using testing::ScratchDir;
-
-// A storage that fails like a full disk once `capacity` bytes have been appended.
-class FullDiskStorage final : public TileStorage {
- public:
-  explicit FullDiskStorage(uint64_t capacity) : capacity_(capacity) {}
-  Status Append(const std::filesystem::path& path, std::span<const uint8_t> bytes) override {
-    if (used_ + bytes.size() > capacity_) {
-      return ResourceExhaustedError(path.string() + ": cannot write: No space left on device");
-    }
-    used_ += bytes.size();
-    return local_->Append(path, bytes);
-  }
-  Result<std::vector<uint8_t>> Read(const std::filesystem::path& path) const override {
-    return local_->Read(path);
-  }
-  void Remove(const std::filesystem::path& path) override { local_->Remove(path); }
-
- private:
-  std::unique_ptr<TileStorage> local_ = LocalTileStorage();
-  uint64_t capacity_;
-  uint64_t used_ = 0;
-};
 
 struct Distributed {
   PointBatch cloud{Attributes{.normals = true}};
@@ -97,7 +77,7 @@ TEST(TileFilesTest, EveryPointComesBackInItsTileInOrder) {
 TEST(TileFilesTest, FullDiskIsResourceExhaustedAndLeavesNothing) {
   const Distributed d = PlanFandisk(50'000, 1'000);
   ScratchDir dir;
-  FullDiskStorage storage(200'000);  // a sixth of the cloud's 1.2 MB
+  FaultyStorage storage(200'000);  // a sixth of the cloud's 1.2 MB
   Status failed;
   {
     TileFiles files(storage, dir.path(), d.plan.tiles.size(), d.cloud.attributes(), 2048);

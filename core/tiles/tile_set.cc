@@ -1,0 +1,342 @@
+#include "core/tiles/tile_set.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "core/tiles/tile_records.h"
+
+namespace pcm {
+namespace {
+
+constexpr size_t kSpillBufferBytes = size_t{4} << 20;
+constexpr const char* kSpillName = "spill.pts";
+
+std::string Points(uint64_t n) { return std::to_string(n) + (n == 1 ? " point" : " points"); }
+
+std::string FormatBox(const Box3f& box) {
+  std::ostringstream out;
+  out << "min (" << box.min.x() << ", " << box.min.y() << ", " << box.min.z() << "), max ("
+      << box.max.x() << ", " << box.max.y() << ", " << box.max.z() << ")";
+  return out.str();
+}
+
+// Reports one pass's progress a few hundred times at most, and at most once a call of Update.
+class Throttle {
+ public:
+  Throttle(const JobContext& context, Phase phase, uint64_t total)
+      : context_(context), phase_(phase), total_(total) {}
+
+  void Update(uint64_t done) {
+    if (done < next_) return;
+    context_.Report(phase_, done, total_);
+    // A known total: about 128 steps (more if the total was understated). Unknown: every
+    // mebipoint, then every sixteenth of what is done (about 150 reports up to 10^9 points).
+    const uint64_t step = total_ > 0 ? std::max(total_, done) / 128
+                                     : std::max<uint64_t>(uint64_t{1} << 20, done / 16);
+    next_ = done + std::max<uint64_t>(step, 1);
+  }
+  void Finish(uint64_t done) const { context_.Report(phase_, done, total_); }
+
+ private:
+  const JobContext& context_;
+  Phase phase_;
+  uint64_t total_;
+  uint64_t next_ = 0;
+};
+
+// The spill run of pass 1: records appended through a large buffer, read back in ranges, and
+// removed on every path out.
+class SpillFile {
+ public:
+  SpillFile(TileStorage& storage, std::filesystem::path path, Attributes attributes)
+      : storage_(storage),
+        path_(std::move(path)),
+        attributes_(attributes),
+        record_bytes_(tiles_internal::RecordBytes(attributes)),
+        buffer_records_(std::max<size_t>(1, kSpillBufferBytes / record_bytes_)) {
+    // The job's directory should be fresh; a stale run there would be appended to.
+    storage_.Remove(path_);
+    buffer_.reserve(buffer_records_ * record_bytes_);
+  }
+  SpillFile(const SpillFile&) = delete;
+  SpillFile& operator=(const SpillFile&) = delete;
+  ~SpillFile() { Remove(); }
+
+  const std::filesystem::path& path() const { return path_; }
+  uint64_t points() const { return points_; }
+  uint64_t bytes() const { return points_ * record_bytes_; }
+
+  // REQUIRES: chunk carries the attributes.
+  Status Add(const PointBatch& chunk) {
+    for (size_t begin = 0; begin < chunk.size();) {
+      const size_t room = buffer_records_ - buffer_.size() / record_bytes_;
+      const size_t end = std::min(chunk.size(), begin + room);
+      tiles_internal::EncodeRecords(chunk, begin, end, attributes_, buffer_);
+      begin = end;
+      if (buffer_.size() >= buffer_records_ * record_bytes_) PCM_RETURN_IF_ERROR(WriteBuffer());
+    }
+    points_ += chunk.size();
+    return Status::Ok();
+  }
+  // Writes what the buffer holds; then the run can be read back.
+  Status Finish() {
+    PCM_RETURN_IF_ERROR(WriteBuffer());
+    std::vector<uint8_t>().swap(buffer_);
+    return Status::Ok();
+  }
+
+  // Replaces `points` with points [first, first + n) of the run. REQUIRES: Finish().
+  Status ReadBack(uint64_t first, size_t n, PointBatch& points) const {
+    const uint64_t offset = first * record_bytes_;
+    PCM_ASSIGN_OR_RETURN(std::vector<uint8_t> bytes,
+                         storage_.ReadRange(path_, offset, n * record_bytes_));
+    if (bytes.size() != n * record_bytes_) {
+      return DataLossError(path_.string() + ": " + std::to_string(bytes.size()) +
+                           " bytes from byte " + std::to_string(offset) + ", expected " +
+                           std::to_string(n * record_bytes_) + " (points " + std::to_string(first) +
+                           " to " + std::to_string(first + n) + " of " + std::to_string(points_) +
+                           ")");
+    }
+    tiles_internal::DecodeRecords(bytes, attributes_, points);
+    return Status::Ok();
+  }
+
+  void Remove() {
+    if (!created_) return;
+    storage_.Remove(path_);
+    created_ = false;
+  }
+
+ private:
+  Status WriteBuffer() {
+    if (buffer_.empty()) return Status::Ok();
+    created_ = true;  // before the write: one that fails part way may leave bytes behind
+    const Status status = storage_.Append(path_, buffer_);
+    buffer_.clear();
+    return status;
+  }
+
+  TileStorage& storage_;
+  std::filesystem::path path_;
+  Attributes attributes_;
+  size_t record_bytes_;
+  size_t buffer_records_;
+  std::vector<uint8_t> buffer_;
+  uint64_t points_ = 0;
+  bool created_ = false;
+};
+
+}  // namespace
+
+// BuildTileSet's state across its passes.
+class TileSetBuilder {
+ public:
+  TileSetBuilder(PointSource& source, TileStorage& storage, const TileSetOptions& options,
+                 const JobContext& context)
+      : source_(source), storage_(storage), options_(options), context_(context) {
+    const Attributes& has = source.info().attributes;
+    set_.attributes_ = Attributes{.normals = options.attributes.normals && has.normals,
+                                  .features = options.attributes.features && has.features};
+  }
+
+  Result<TileSet> Build() {
+    const std::optional<uint64_t> declared = source_.info().point_count;
+    Throttle spill_progress(context_, Phase::kSpill, declared.value_or(0));
+    // A declared count above the budget goes straight to the spill.
+    if (!declared || *declared <= options_.tile_budget) {
+      PCM_ASSIGN_OR_RETURN(const bool fits, ReadWhileFits(spill_progress));
+      if (fits) return InMemory(spill_progress);
+    }
+    SpillFile spill(storage_, options_.work_dir / kSpillName, set_.attributes_);
+    PCM_RETURN_IF_ERROR(SpillRest(spill, spill_progress));
+    PCM_RETURN_IF_ERROR(CheckCloud());
+    set_.info_ = source_.info();
+    set_.root_ = Cube::Around(set_.box_, options_.margin);
+    PCM_ASSIGN_OR_RETURN(set_.plan_, Partition(spill));
+    const size_t tiles = set_.plan_.tiles.size();
+    auto files = std::make_unique<TileFiles>(storage_, options_.work_dir, tiles, set_.attributes_,
+                                             options_.distribute_buffer_bytes / tiles);
+    PCM_RETURN_IF_ERROR(Distribute(spill, *files));
+    set_.peak_bytes_on_disk_ = spill.bytes() + files->peak_bytes_on_disk();
+    spill.Remove();
+    set_.files_ = std::move(files);
+    set_.released_.assign(tiles, false);
+    return std::move(set_);
+  }
+
+ private:
+  // The next chunk of the source, unless the job was cancelled. Checks that the chunk carries
+  // the planes its info declared.
+  Result<PointBatch> Next(const char* doing) {
+    if (context_.IsCancelled()) return CancelledError(std::string("job cancelled while ") + doing);
+    Result<PointBatch> chunk = source_.Next();
+    if (!chunk.ok() || chunk->empty()) return chunk;
+    ++chunks_;
+    const Attributes& has = chunk->attributes();
+    if ((set_.attributes_.normals && !has.normals) ||
+        (set_.attributes_.features && !has.features)) {
+      return InternalError("chunk " + std::to_string(chunks_) + " of the source lacks the " +
+                           (set_.attributes_.normals && !has.normals ? "normals" : "features") +
+                           " its info declares");
+    }
+    set_.box_.Extend(BoundingBox(chunk->positions()));
+    set_.points_ += chunk->size();
+    return chunk;
+  }
+
+  // Reads chunks into memory while the cloud fits one tile: true when the source ended so.
+  // Otherwise the chunk that did not fit is left in pending_.
+  Result<bool> ReadWhileFits(Throttle& progress) {
+    held_ = PointBatch(set_.attributes_);
+    if (const auto declared = source_.info().point_count) held_.Reserve(*declared);
+    while (true) {
+      PCM_ASSIGN_OR_RETURN(PointBatch chunk, Next("reading its input"));
+      if (chunk.empty()) return true;
+      if (set_.points_ > options_.tile_budget) {
+        pending_ = std::move(chunk);
+        return false;
+      }
+      held_.AppendAll(chunk);
+      progress.Update(set_.points_);
+    }
+  }
+
+  Result<TileSet> InMemory(const Throttle& progress) {
+    progress.Finish(set_.points_);
+    PCM_RETURN_IF_ERROR(CheckCloud());
+    set_.info_ = source_.info();
+    set_.root_ = Cube::Around(set_.box_, options_.margin);
+    set_.plan_.count_level = 0;
+    set_.plan_.tiles = {Tile{NodeKey(), set_.points_}};
+    set_.in_memory_ = std::move(held_);
+    set_.released_.assign(1, false);
+    return std::move(set_);
+  }
+
+  // Pass 1: what was held, the chunk that did not fit, then the rest of the source.
+  Status SpillRest(SpillFile& spill, Throttle& progress) {
+    PCM_RETURN_IF_ERROR(spill.Add(held_));
+    held_.Release();
+    PCM_RETURN_IF_ERROR(spill.Add(pending_));
+    pending_.Release();
+    progress.Update(set_.points_);
+    while (true) {
+      PCM_ASSIGN_OR_RETURN(PointBatch chunk, Next("spilling its input"));
+      if (chunk.empty()) break;
+      PCM_RETURN_IF_ERROR(spill.Add(chunk));
+      progress.Update(set_.points_);
+    }
+    progress.Finish(set_.points_);
+    return spill.Finish();
+  }
+
+  Status CheckCloud() const {
+    if (set_.points_ == 0) return InvalidArgumentError("the cloud has no points");
+    if (!set_.box_.min.allFinite() || !set_.box_.max.allFinite()) {
+      return InvalidArgumentError("the cloud's bounding box is not finite: " +
+                                  FormatBox(set_.box_) + " over " + Points(set_.points_));
+    }
+    return Status::Ok();
+  }
+
+  // Calls visit(chunk, first) for the spill's points in chunks of options_.chunk_points.
+  template <typename Visit>
+  Status ForEachChunk(const SpillFile& spill, Phase phase, const char* doing, Visit&& visit) {
+    Throttle progress(context_, phase, spill.points());
+    PointBatch chunk(set_.attributes_);
+    for (uint64_t first = 0; first < spill.points(); first += chunk.size()) {
+      if (context_.IsCancelled()) {
+        return CancelledError(std::string("job cancelled while ") + doing);
+      }
+      const size_t n =
+          static_cast<size_t>(std::min<uint64_t>(options_.chunk_points, spill.points() - first));
+      PCM_RETURN_IF_ERROR(spill.ReadBack(first, n, chunk));
+      PCM_RETURN_IF_ERROR(visit(chunk, first));
+      progress.Update(first + n);
+    }
+    progress.Finish(spill.points());
+    return Status::Ok();
+  }
+
+  // Pass 2: cell counts at a coarse level, merged into tiles.
+  Result<TilePlan> Partition(const SpillFile& spill) {
+    CellCounts counts(set_.root_, CountLevelFor(set_.points_, options_.tile_budget));
+    PCM_RETURN_IF_ERROR(ForEachChunk(spill, Phase::kPartition, "partitioning its input",
+                                     [&](const PointBatch& chunk, uint64_t) {
+                                       counts.Add(chunk.positions());
+                                       return Status::Ok();
+                                     }));
+    return PlanTiles(counts, options_.tile_budget);
+  }
+
+  // Pass 3: each point to its tile's file.
+  Status Distribute(const SpillFile& spill, TileFiles& files) {
+    const TilePlan& plan = set_.plan_;
+    PCM_RETURN_IF_ERROR(ForEachChunk(
+        spill, Phase::kDistribute, "distributing its input",
+        [&](const PointBatch& chunk, uint64_t first) {
+          for (size_t i = 0; i < chunk.size(); ++i) {
+            const int64_t tile = plan.TileOf(set_.root_, chunk.positions()[i]);
+            if (tile < 0) {
+              return InternalError(spill.path().string() + ": point " + std::to_string(first + i) +
+                                   " lies in no tile of the plan");
+            }
+            PCM_RETURN_IF_ERROR(files.Add(static_cast<size_t>(tile), chunk, i));
+          }
+          return Status::Ok();
+        }));
+    return files.Flush();
+  }
+
+  PointSource& source_;
+  TileStorage& storage_;
+  const TileSetOptions& options_;
+  const JobContext& context_;
+  TileSet set_;
+  PointBatch held_;     // the fast path's points
+  PointBatch pending_;  // the chunk that did not fit
+  uint64_t chunks_ = 0;
+};
+
+Result<TileSet> BuildTileSet(PointSource& source, TileStorage& storage,
+                             const TileSetOptions& options, const JobContext& context) {
+  if (options.tile_budget < 1) return InvalidArgumentError("tile_budget is 0, must be >= 1");
+  if (options.chunk_points < 1) return InvalidArgumentError("chunk_points is 0, must be >= 1");
+  if (!(options.margin >= 0) || !std::isfinite(options.margin)) {
+    return InvalidArgumentError("margin is " + std::to_string(options.margin) +
+                                ", must be finite and >= 0");
+  }
+  return TileSetBuilder(source, storage, options, context).Build();
+}
+
+Result<PointBatch> TileSet::Read(size_t tile) {
+  if (tile >= tiles()) {
+    return OutOfRangeError("tile " + std::to_string(tile) + " of " + std::to_string(tiles()));
+  }
+  if (released_[tile]) {
+    return FailedPreconditionError("tile " + std::to_string(tile) + " was released");
+  }
+  if (files_ != nullptr) return files_->Read(tile);
+  if (!in_memory_) {
+    return FailedPreconditionError("tile 0 of a cloud in memory was already read");
+  }
+  PointBatch points = std::move(*in_memory_);
+  in_memory_.reset();
+  return points;
+}
+
+void TileSet::Release(size_t tile) {
+  if (tile >= tiles() || released_[tile]) return;
+  released_[tile] = true;
+  if (files_ != nullptr) {
+    files_->Release(tile);
+  } else {
+    in_memory_.reset();
+  }
+}
+
+}  // namespace pcm
