@@ -22,7 +22,7 @@ pcm_library(pcm_sampling SOURCES sampling/surface_sampler.cc DEPS pcm_io)
 pcm_library(pcm_features SOURCES features/pca.cc features/classify.cc features/plane_fit.cc
             DEPS pcm_octree)
 pcm_library(pcm_simplify SOURCES simplify/budget.cc simplify/flat_grid.cc simplify/leaf_selection.cc
-            simplify/orientation.cc simplify/simplify.cc
+            simplify/orientation.cc simplify/tile_analysis.cc simplify/simplify.cc
             DEPS pcm_features TBB::tbb)
 pcm_library(pcm_refine SOURCES refine/fan.cc refine/local_surface.cc refine/loop_rules.cc
             refine/refine.cc DEPS pcm_octree TBB::tbb)

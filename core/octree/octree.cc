@@ -66,6 +66,13 @@ Octree Octree::BuildSubtree(PointBatch& points, const Cube& root, NodeKey start,
   return tree;
 }
 
+Octree Octree::FromLeaves(const Cube& root, std::vector<Leaf> leaves) {
+  Octree tree;
+  tree.root_ = root;
+  tree.leaves_ = std::move(leaves);
+  return tree;
+}
+
 int64_t Octree::FindLeafContaining(NodeKey key) const {
   const uint64_t code = key.MortonBegin();
   const auto it =

@@ -93,6 +93,11 @@ class Octree {
   static Octree BuildSubtree(PointBatch& points, const Cube& root, NodeKey start,
                              const OctreeOptions& options);
 
+  // A tree over `root` holding exactly `leaves`: some of a tree's leaves (a tile's and those
+  // beside it), whose Adjacent() is the whole tree's for every leaf whose adjacent leaves are all
+  // among them. REQUIRES: leaves in Morton order, disjoint.
+  static Octree FromLeaves(const Cube& root, std::vector<Leaf> leaves);
+
   const Cube& root() const { return root_; }
   std::span<const Leaf> leaves() const { return leaves_; }
 

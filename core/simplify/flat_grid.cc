@@ -7,7 +7,9 @@
 #include <cmath>
 #include <limits>
 #include <mutex>
+#include <optional>
 #include <queue>
+#include <unordered_map>
 #include <utility>
 
 #include <tbb/enumerable_thread_specific.h>
@@ -114,6 +116,18 @@ class Grid {
     uint64_t key = 0;
     std::array<uint16_t, 3> in_cell{};
   };
+  // Whether no point outside the cube `tile` can fall into cell `key`: the cell lies inside the
+  // tile with a cell's margin on every side, so rounding near the tile's faces cannot matter.
+  bool Inside(uint64_t key, const Vec3d& tile_min, double tile_side) const {
+    const double scale = scale_[key >> (3 * kAxisBits)];
+    for (int k = 0; k < 3; ++k) {
+      const double cell = double((key >> (k * kAxisBits)) & kAxisMax);
+      const double lo = (tile_min[k] - origin_[k]) * scale;
+      if (!(cell - 1 >= lo && cell + 2 <= lo + tile_side * scale)) return false;
+    }
+    return true;
+  }
+
   Place Locate(const Vec3f& p, uint8_t density) const {
     const double scale = scale_[density];
     Place place;
@@ -245,34 +259,180 @@ size_t GatherCells(const GridPoints& points, const Grid& grid, size_t expected, 
   return index.size();
 }
 
-// The cells per side whose cell count is the largest not above `count` (or the finest grid).
-// Cell counts grow about as the square of cells per side on a surface: a secant step in that
-// model, then bisection, until the count is within 0.5 % below the target.
-// The cells per side whose cell count is the largest not above `count` (or the finest grid).
-// Cell counts grow about as the square of cells per side on a surface: a secant step in that
-// model, then bisection, until the count is within 0.5 % below the target. Leaves `index`,
-// `boxes` and `members` holding the cells of the grid returned.
-double SearchCellsPerSide(const GridPoints& points, const Cube& root, uint64_t count,
-                          CellIndex& index, std::vector<CellBox>& boxes,
-                          std::vector<uint32_t>& members) {
-  // First guess: the leaves' squared sides estimate the area per point.
-  double area = 0;
-  for (size_t i = 0; i < points.leaves.size(); ++i) {
-    if (points.density[i] == 0) continue;
-    const double side = root.CellSide(points.leaves[i].key.level());
-    area += side * side * points.density[i];
+// A tile's cells on one grid: their index, each cell's key and, when gathered with boxes, its
+// points' box and count; and whether each lies inside the tile (Grid::Inside) or may straddle it.
+struct TileCells {
+  CellIndex index;
+  std::vector<CellBox> boxes;
+  std::vector<uint32_t> members;
+  std::vector<uint64_t> keys;
+  std::vector<uint8_t> inside;
+  size_t size() const { return keys.size(); }
+};
+
+TileCells GatherTileCells(const GridTile& tile, const Grid& grid, const Cube& root, bool one_tile,
+                          bool with_boxes, size_t expected) {
+  const GridPoints points(tile.positions, tile.leaves, tile.density);
+  TileCells cells;
+  // A tile of many holds a share of the cells; its table grows if the guess is short.
+  if (!one_tile) expected = std::min<size_t>(expected, points.total / 4 + 1024);
+  GatherCells(points, grid, expected, cells.index, with_boxes ? &cells.boxes : nullptr,
+              with_boxes ? &cells.members : nullptr);
+  cells.keys.resize(cells.index.size());
+  cells.index.ForEach([&](uint64_t key, uint32_t cell) { cells.keys[cell] = key; });
+  cells.inside.assign(cells.keys.size(), 1);
+  if (!one_tile) {
+    const Vec3d tile_min = root.NodeMin(tile.key);
+    const double tile_side = root.CellSide(tile.key.level());
+    for (size_t c = 0; c < cells.keys.size(); ++c) {
+      cells.inside[c] = grid.Inside(cells.keys[c], tile_min, tile_side);
+    }
   }
+  return cells;
+}
+
+// A cell that may straddle tiles, merged over all of them.
+struct SharedCell {
+  CellBox box;
+  uint32_t members = 0;
+  uint32_t nearest_distance = ~uint32_t{0};
+  uint64_t nearest_point = ~uint64_t{0};  // global index
+  uint32_t kept = 1;
+};
+
+// The farthest-point spread within one cell: `group` holds the cell's points in point order and
+// `first` the position in it of the point the cell keeps first; appends the positions in `group`
+// of kept - 1 more.
+template <typename PositionOf>
+void SpreadInCell(size_t group_size, PositionOf position_of, size_t first, uint32_t kept,
+                  std::vector<float>& distance, std::vector<size_t>& out) {
+  distance.assign(group_size, std::numeric_limits<float>::infinity());
+  size_t last = first;
+  for (uint32_t k = 1; k < kept; ++k) {
+    size_t best = 0;
+    for (size_t j = 0; j < group_size; ++j) {
+      const float d = (position_of(j) - position_of(last)).squaredNorm();
+      distance[j] = std::min(distance[j], d);
+      if (distance[j] > distance[best]) best = j;
+    }
+    last = best;
+    distance[best] = -1;  // taken
+    out.push_back(best);
+  }
+}
+
+// How many points each cell keeps beyond one: the points the grid's rounding left over go to the
+// fullest cells, one at a time to the cell with the most points per kept point (ties: the smaller
+// cell key, so that the choice does not depend on how cells were numbered or tiled).
+struct ExtraRule {
+  // The usual case, fewer extras than cells that can take one: one each to the fullest cells,
+  // those above `above` points and those of `tie_members` points whose key is in `tie_keys`.
+  uint32_t above = std::numeric_limits<uint32_t>::max();
+  uint32_t tie_members = 0;
+  std::vector<uint64_t> tie_keys;  // ascending
+  // Otherwise the cells keeping more than one, by key (ascending).
+  bool listed = false;
+  std::vector<std::pair<uint64_t, uint32_t>> kept;
+
+  uint32_t KeptOf(uint64_t key, uint32_t members) const {
+    if (listed) {
+      const auto it =
+          std::lower_bound(kept.begin(), kept.end(), std::pair<uint64_t, uint32_t>{key, 0});
+      return it != kept.end() && it->first == key ? it->second : 1;
+    }
+    if (members > above) return 2;
+    if (members == tie_members && std::binary_search(tie_keys.begin(), tie_keys.end(), key))
+      return 2;
+    return 1;
+  }
+};
+
+// The listed case of ExtraRule: (key, members) of every cell that can keep another point.
+std::vector<std::pair<uint64_t, uint32_t>> KeptByPriority(
+    std::vector<std::pair<uint64_t, uint32_t>> open, uint64_t extra) {
+  std::vector<uint32_t> kept(open.size(), 1);
+  using Entry = std::pair<double, uint32_t>;  // (points per kept point after one more, cell)
+  auto priority = [&](uint32_t c) { return double(open[c].second) / (kept[c] + 1); };
+  auto later = [&](const Entry& a, const Entry& b) {
+    return a.first < b.first || (a.first == b.first && open[a.second].first > open[b.second].first);
+  };
+  std::priority_queue<Entry, std::vector<Entry>, decltype(later)> queue(later);
+  for (uint32_t c = 0; c < open.size(); ++c) queue.emplace(priority(c), c);
+  for (uint64_t given = 0; given < extra && !queue.empty(); ++given) {
+    const uint32_t c = queue.top().second;
+    queue.pop();
+    if (++kept[c] < open[c].second) queue.emplace(priority(c), c);
+  }
+  std::vector<std::pair<uint64_t, uint32_t>> out;
+  for (uint32_t c = 0; c < open.size(); ++c) {
+    if (kept[c] > 1) out.emplace_back(open[c].first, kept[c]);
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+}  // namespace
+
+struct FlatGridPlan::State {
+  Cube root;
+  size_t tiles = 0;
+  bool all = false;
+  bool none = false;
+  double cells_per_side = 1;
+  ExtraRule extras;
+  std::unordered_map<uint64_t, SharedCell> shared;  // cells that may straddle tiles
+  std::vector<uint64_t> shared_chosen;              // their chosen points, global, ascending
+  std::optional<TileCells> cells;                   // a single tile's, on the final grid
+
+  Grid grid() const { return Grid(root, cells_per_side); }
+  bool one_tile() const { return tiles == 1; }
+};
+
+namespace {
+
+using State = FlatGridPlan::State;
+
+// The cells of the grid over all tiles. With one tile, keeps its cells (with boxes) in `state`.
+Result<uint64_t> CountCells(State& state, const Grid& grid, uint64_t expected,
+                            const GridTileVisitor& for_each_tile) {
+  uint64_t inside = 0;
+  CellIndex straddling;
+  straddling.Clear(1024);
+  PCM_RETURN_IF_ERROR(for_each_tile([&](const GridTile& tile) {
+    TileCells cells =
+        GatherTileCells(tile, grid, state.root, state.one_tile(), state.one_tile(), expected);
+    for (size_t c = 0; c < cells.size(); ++c) {
+      if (cells.inside[c]) {
+        ++inside;
+      } else {
+        straddling.Insert(cells.keys[c]);
+      }
+    }
+    if (state.one_tile()) state.cells = std::move(cells);
+    return Status::Ok();
+  }));
+  return inside + straddling.size();
+}
+
+// The cells per side whose cell count is the largest not above `count` (or the finest grid).
+// Cell counts grow about as the square of cells per side on a surface: a secant step in that
+// model, then bisection, until the count is within 0.5 % below the target. `area` estimates the
+// grid points' area from their leaves' squared sides.
+Result<double> SearchCellsPerSide(State& state, uint64_t count, uint64_t total, double area,
+                                  const GridTileVisitor& for_each_tile) {
+  const Cube& root = state.root;
   // A plane crosses a cube's cells in more cells than its area / side² (measured: 1.33 times as
   // many on the bundled models), so the guess starts that much finer.
   double guess = root.side * std::sqrt(double(count) / std::max(area, 1e-300)) * kFirstGuessScale;
   double below = 0, above = kMaxCellsPerSide;  // cells per side known to give <= / > count
   uint64_t below_cells = 0;
-  double gathered = -1;  // the grid whose cells `index` holds
+  double gathered = -1;  // the grid whose cells state.cells holds
   const uint64_t tolerance = std::max<uint64_t>(1, count / 200);
   for (int pass = 0; pass < kMaxSearchPasses; ++pass) {
     guess = std::clamp(guess, 1.0, kMaxCellsPerSide);
     if (!(guess > below && guess < above)) guess = 0.5 * (below + above);
-    const uint64_t cells = GatherCells(points, Grid(root, guess), count, index, &boxes, &members);
+    PCM_ASSIGN_OR_RETURN(const uint64_t cells,
+                         CountCells(state, Grid(root, guess), count, for_each_tile));
     gathered = guess;
     if (cells <= count) {
       if (cells >= below_cells) below = guess, below_cells = cells;
@@ -281,107 +441,222 @@ double SearchCellsPerSide(const GridPoints& points, const Cube& root, uint64_t c
       above = guess;
     }
     guess *= std::sqrt(double(count) / double(cells));
-    if (cells >= points.total) guess = 0.5 * (below + above);  // every point alone: halve
+    if (cells >= total) guess = 0.5 * (below + above);  // every point alone: halve
   }
   if (below == 0) below = 1.0;
-  if (gathered != below) GatherCells(points, Grid(root, below), count, index, &boxes, &members);
+  if (gathered != below && state.one_tile()) {
+    PCM_RETURN_IF_ERROR(CountCells(state, Grid(root, below), count, for_each_tile).status());
+  }
   return below;
 }
 
-// How many points each cell keeps: one, and the points the grid's rounding left over to the
-// fullest cells, one at a time to the cell with the most points per kept point (ties: the smaller
-// cell key, so that the choice does not depend on how cells were numbered).
-std::vector<uint32_t> KeptPerCell(const CellIndex& index, std::span<const uint32_t> members,
-                                  uint64_t extra) {
-  const size_t cells = members.size();
-  std::vector<uint32_t> kept(cells, 1);
-  if (extra == 0) return kept;
-  std::vector<uint64_t> key(cells);
-  index.ForEach([&](uint64_t k, uint32_t cell) { key[cell] = k; });
-  std::vector<uint32_t> open;  // cells that can keep another point
-  for (uint32_t c = 0; c < cells; ++c) {
-    if (members[c] > 1) open.push_back(c);
+// Calls visit(cell key, members, inside) for every cell of every tile on the final grid; a cell
+// straddling tiles is visited once per tile holding some of it, with that tile's share.
+Status ForEachCell(State& state, uint64_t expected, const GridTileVisitor& for_each_tile,
+                   const std::function<void(const TileCells&, size_t)>& visit) {
+  if (state.one_tile()) {
+    for (size_t c = 0; c < state.cells->size(); ++c) visit(*state.cells, c);
+    return Status::Ok();
   }
-  auto fuller = [&](uint32_t a, uint32_t b) {
-    return members[a] > members[b] || (members[a] == members[b] && key[a] < key[b]);
-  };
-  if (extra <= open.size()) {
-    // The usual case, fewer extras than cells that can take one: one each to the fullest cells
-    // (the rule below would give a second one first only to cells 1.5 times fuller).
-    const auto split = open.begin() + static_cast<std::ptrdiff_t>(extra);
-    std::nth_element(open.begin(), split - 1, open.end(), fuller);
-    for (auto it = open.begin(); it != split; ++it) ++kept[*it];
-    return kept;
-  }
-  using Entry = std::pair<double, uint32_t>;  // (points per kept point after one more, cell)
-  auto priority = [&](uint32_t c) { return double(members[c]) / (kept[c] + 1); };
-  auto later = [&](const Entry& a, const Entry& b) {
-    return a.first < b.first || (a.first == b.first && key[a.second] > key[b.second]);
-  };
-  std::priority_queue<Entry, std::vector<Entry>, decltype(later)> queue(later);
-  for (uint32_t c : open) queue.emplace(priority(c), c);
-  for (uint64_t given = 0; given < extra && !queue.empty(); ++given) {
-    const uint32_t c = queue.top().second;
-    queue.pop();
-    if (++kept[c] < members[c]) queue.emplace(priority(c), c);
-  }
-  return kept;
+  const Grid grid = state.grid();
+  return for_each_tile([&](const GridTile& tile) {
+    const TileCells cells = GatherTileCells(tile, grid, state.root, false, true, expected);
+    for (size_t c = 0; c < cells.size(); ++c) visit(cells, c);
+    return Status::Ok();
+  });
 }
 
-// Appends to `chosen` (each cell's first point, by cell) the extra points of the cells keeping
-// more than one: each the point of `grouped` (the cell's points, in point order) farthest from
-// those the cell keeps.
-void AddExtraPoints(std::span<const Vec3f> positions, std::span<const uint32_t> kept,
-                    std::span<const std::pair<uint32_t, uint32_t>> grouped,
-                    std::vector<uint32_t>& chosen) {
-  std::vector<float> distance;
-  for (size_t begin = 0; begin < grouped.size();) {
-    const uint32_t c = grouped[begin].first;
-    size_t end = begin;
-    while (end < grouped.size() && grouped[end].first == c) ++end;
-    const auto group = grouped.subspan(begin, end - begin);
-    distance.assign(group.size(), std::numeric_limits<float>::infinity());
-    uint32_t last = chosen[c];  // the cell's first point (cells come first in `chosen`)
-    for (uint32_t k = 1; k < kept[c]; ++k) {
-      size_t best = 0;
-      for (size_t j = 0; j < group.size(); ++j) {
-        const float d = (positions[group[j].second] - positions[last]).squaredNorm();
-        distance[j] = std::min(distance[j], d);
-        if (distance[j] > distance[best]) best = j;
+// Decides ExtraRule from the cells' sizes: `cells` cells in all, `count` points to keep.
+Status PlanExtras(State& state, uint64_t count, uint64_t cells,
+                  const GridTileVisitor& for_each_tile,
+                  const std::vector<std::pair<uint32_t, uint64_t>>& histogram) {
+  const uint64_t extra = count - std::min(count, cells);
+  if (extra == 0) return Status::Ok();
+  uint64_t open = 0;
+  for (const auto& [members, n] : histogram) open += members > 1 ? n : 0;
+  ExtraRule& rule = state.extras;
+  if (extra <= open) {
+    // histogram is ascending by members: walk down from the fullest.
+    uint64_t taken = 0;
+    for (auto it = histogram.rbegin(); it != histogram.rend(); ++it) {
+      if (taken + it->second < extra) {
+        taken += it->second;
+        continue;
       }
-      last = group[best].second;
-      distance[best] = -1;  // taken
-      chosen.push_back(last);
+      rule.above = it->first;  // the fuller cells all take one ...
+      const uint64_t ties = extra - taken;
+      if (ties == it->second) {
+        rule.above = it->first - 1;  // ... and all of these too
+        return Status::Ok();
+      }
+      rule.tie_members = it->first;  // ... and the `ties` of these with the smallest keys
+      std::vector<uint64_t> keys;
+      PCM_RETURN_IF_ERROR(
+          ForEachCell(state, count, for_each_tile, [&](const TileCells& t, size_t c) {
+            if (t.inside[c] && t.members[c] == rule.tie_members) keys.push_back(t.keys[c]);
+          }));
+      for (const auto& [key, cell] : state.shared) {
+        if (cell.members == rule.tie_members) keys.push_back(key);
+      }
+      std::nth_element(keys.begin(), keys.begin() + static_cast<std::ptrdiff_t>(ties - 1),
+                       keys.end());
+      keys.resize(ties);
+      std::sort(keys.begin(), keys.end());
+      rule.tie_keys = std::move(keys);
+      return Status::Ok();
     }
+    return Status::Ok();
+  }
+  std::vector<std::pair<uint64_t, uint32_t>> open_cells;
+  PCM_RETURN_IF_ERROR(ForEachCell(state, count, for_each_tile, [&](const TileCells& t, size_t c) {
+    if (t.inside[c] && t.members[c] > 1) open_cells.emplace_back(t.keys[c], t.members[c]);
+  }));
+  for (const auto& [key, cell] : state.shared) {
+    if (cell.members > 1) open_cells.emplace_back(key, cell.members);
+  }
+  std::sort(open_cells.begin(), open_cells.end());
+  rule.listed = true;
+  rule.kept = KeptByPriority(std::move(open_cells), extra);
+  return Status::Ok();
+}
+
+// The chosen points of the cells straddling tiles: each one's point nearest its merged box's
+// centre, then the spread points of those keeping more than one.
+Status ChooseInSharedCells(State& state, const GridTileVisitor& for_each_tile) {
+  const Grid grid = state.grid();
+  struct Member {
+    uint64_t key;
+    uint64_t point;
+    Vec3f position;
+  };
+  std::vector<Member> spread;  // points of shared cells keeping more than one
+  PCM_RETURN_IF_ERROR(for_each_tile([&](const GridTile& tile) {
+    const GridPoints points(tile.positions, tile.leaves, tile.density);
+    points.ForEach([&](uint32_t p, uint8_t d) {
+      const Grid::Place place = grid.Locate(tile.positions[p], d);
+      const auto it = state.shared.find(place.key);
+      if (it == state.shared.end()) return;
+      SharedCell& cell = it->second;
+      const uint32_t distance = std::bit_cast<uint32_t>(cell.box.CentreDistance(place.in_cell));
+      const uint64_t global = tile.first_point + p;
+      if (distance < cell.nearest_distance ||
+          (distance == cell.nearest_distance && global < cell.nearest_point)) {
+        cell.nearest_distance = distance, cell.nearest_point = global;
+      }
+      if (cell.kept > 1) spread.push_back({place.key, global, tile.positions[p]});
+    });
+    return Status::Ok();
+  }));
+  for (const auto& [key, cell] : state.shared) state.shared_chosen.push_back(cell.nearest_point);
+  std::sort(spread.begin(), spread.end(), [](const Member& a, const Member& b) {
+    return a.key < b.key || (a.key == b.key && a.point < b.point);
+  });
+  std::vector<float> distance;
+  std::vector<size_t> more;
+  for (size_t begin = 0; begin < spread.size();) {
+    size_t end = begin;
+    while (end < spread.size() && spread[end].key == spread[begin].key) ++end;
+    const SharedCell& cell = state.shared.at(spread[begin].key);
+    size_t first = begin;
+    while (spread[first].point != cell.nearest_point) ++first;
+    more.clear();
+    SpreadInCell(
+        end - begin, [&](size_t j) -> const Vec3f& { return spread[begin + j].position; },
+        first - begin, cell.kept, distance, more);
+    for (size_t j : more) state.shared_chosen.push_back(spread[begin + j].point);
     begin = end;
   }
+  std::sort(state.shared_chosen.begin(), state.shared_chosen.end());
+  return Status::Ok();
 }
 
 }  // namespace
 
-std::vector<uint32_t> SelectOnGrid(std::span<const Vec3f> positions, std::span<const Leaf> leaves,
-                                   std::span<const uint8_t> density, const Cube& root,
-                                   uint64_t count) {
-  const GridPoints points(positions, leaves, density);
+FlatGridPlan::FlatGridPlan(std::unique_ptr<State> state) : state_(std::move(state)) {}
+FlatGridPlan::FlatGridPlan(FlatGridPlan&&) noexcept = default;
+FlatGridPlan& FlatGridPlan::operator=(FlatGridPlan&&) noexcept = default;
+FlatGridPlan::~FlatGridPlan() = default;
+
+Result<FlatGridPlan> FlatGridPlan::Make(const Cube& root, size_t tiles, uint64_t count,
+                                        const GridTileVisitor& for_each_tile) {
+  auto state = std::make_unique<State>();
+  state->root = root;
+  state->tiles = tiles;
+  // The grid points and, from their leaves' squared sides, an estimate of their area.
+  uint64_t total = 0;
+  double area = 0;
+  PCM_RETURN_IF_ERROR(for_each_tile([&](const GridTile& tile) {
+    for (size_t i = 0; i < tile.leaves.size(); ++i) {
+      if (tile.density[i] == 0) continue;
+      const double side = root.CellSide(tile.leaves[i].key.level());
+      area += side * side * tile.density[i];
+      total += tile.leaves[i].count;
+    }
+    return Status::Ok();
+  }));
+  if (count >= total) {
+    state->all = true;
+    return FlatGridPlan(std::move(state));
+  }
+  if (count == 0) {
+    state->none = true;
+    return FlatGridPlan(std::move(state));
+  }
+  PCM_ASSIGN_OR_RETURN(state->cells_per_side,
+                       SearchCellsPerSide(*state, count, total, area, for_each_tile));
+  // The cells' sizes, merging those that straddle tiles.
+  std::vector<std::pair<uint32_t, uint64_t>> histogram;  // (members, cells), ascending
+  {
+    std::unordered_map<uint32_t, uint64_t> by_members;
+    PCM_RETURN_IF_ERROR(
+        ForEachCell(*state, count, for_each_tile, [&](const TileCells& t, size_t c) {
+          if (t.inside[c]) {
+            ++by_members[t.members[c]];
+            return;
+          }
+          SharedCell& cell = state->shared[t.keys[c]];
+          cell.box.Extend(t.boxes[c]);
+          cell.members += t.members[c];
+        }));
+    for (const auto& [key, cell] : state->shared) ++by_members[cell.members];
+    histogram.assign(by_members.begin(), by_members.end());
+    std::sort(histogram.begin(), histogram.end());
+  }
+  uint64_t cells = 0;
+  for (const auto& [members, n] : histogram) cells += n;
+  PCM_RETURN_IF_ERROR(PlanExtras(*state, count, cells, for_each_tile, histogram));
+  if (!state->shared.empty()) {
+    for (auto& [key, cell] : state->shared) cell.kept = state->extras.KeptOf(key, cell.members);
+    PCM_RETURN_IF_ERROR(ChooseInSharedCells(*state, for_each_tile));
+  }
+  return FlatGridPlan(std::move(state));
+}
+
+std::vector<uint32_t> FlatGridPlan::SelectIn(const GridTile& tile) const {
+  const State& state = *state_;
+  const GridPoints points(tile.positions, tile.leaves, tile.density);
   std::vector<uint32_t> chosen;
-  if (count >= points.total) {
+  if (state.all) {
     chosen.reserve(points.total);
     points.ForEach([&](uint32_t p, uint8_t) { chosen.push_back(p); });
     return chosen;
   }
-  if (count == 0) return chosen;
-
-  CellIndex index;
-  std::vector<CellBox> boxes;
-  std::vector<uint32_t> members;
-  const Grid grid(root, SearchCellsPerSide(points, root, count, index, boxes, members));
-  const size_t cells = members.size();
-  const std::vector<uint32_t> kept =
-      KeptPerCell(index, members, count - std::min<uint64_t>(count, cells));
-  // One pass: each cell's point nearest its box's centre (ties: the first point), as the smallest
-  // (distance bits, point) pair, which orders as the distance since distances are not negative;
-  // and the points of cells keeping more than one.
-  std::vector<std::atomic<uint64_t>> nearest(cells);
+  if (state.none) return chosen;
+  const Grid grid = state.grid();
+  std::optional<TileCells> gathered;
+  if (!state.one_tile()) {
+    gathered = GatherTileCells(tile, grid, state.root, false, true, points.total / 8);
+  }
+  const TileCells& cells = state.one_tile() ? *state.cells : *gathered;
+  const size_t count = cells.size();
+  std::vector<uint32_t> kept(count, 0);
+  for (size_t c = 0; c < count; ++c) {
+    if (cells.inside[c]) kept[c] = state.extras.KeptOf(cells.keys[c], cells.members[c]);
+  }
+  // One pass: each inside cell's point nearest its box's centre (ties: the first point), as the
+  // smallest (distance bits, point) pair, which orders as the distance since distances are not
+  // negative; and the points of cells keeping more than one.
+  std::vector<std::atomic<uint64_t>> nearest(count);
   for (auto& n : nearest) n.store(~uint64_t{0}, std::memory_order_relaxed);
   std::vector<std::pair<uint32_t, uint32_t>> grouped;  // (cell, point)
   std::mutex merge;
@@ -390,10 +665,12 @@ std::vector<uint32_t> SelectOnGrid(std::span<const Vec3f> positions, std::span<c
     uint32_t cell = kNoCell;
     std::vector<std::pair<uint32_t, uint32_t>> local;
     points.ForEachIn(c, [&](uint32_t p, uint8_t d) {
-      const Grid::Place place = grid.Locate(positions[p], d);
-      if (place.key != last_key) cell = index.Find(place.key), last_key = place.key;
+      const Grid::Place place = grid.Locate(tile.positions[p], d);
+      if (place.key != last_key) cell = cells.index.Find(place.key), last_key = place.key;
+      if (kept[cell] == 0) return;  // straddles the tile: chosen in Make
       const uint64_t candidate =
-          uint64_t{std::bit_cast<uint32_t>(boxes[cell].CentreDistance(place.in_cell))} << 32 | p;
+          uint64_t{std::bit_cast<uint32_t>(cells.boxes[cell].CentreDistance(place.in_cell))} << 32 |
+          p;
       uint64_t best = nearest[cell].load(std::memory_order_relaxed);
       while (candidate < best &&
              !nearest[cell].compare_exchange_weak(best, candidate, std::memory_order_relaxed)) {
@@ -404,13 +681,36 @@ std::vector<uint32_t> SelectOnGrid(std::span<const Vec3f> positions, std::span<c
     const std::lock_guard<std::mutex> lock(merge);
     grouped.insert(grouped.end(), local.begin(), local.end());
   });
-  std::vector<CellBox>().swap(boxes);
-  chosen.resize(cells);
-  for (size_t c = 0; c < cells; ++c) chosen[c] = static_cast<uint32_t>(nearest[c].load());
+  std::vector<uint32_t> first(count, kNoCell);
+  for (size_t c = 0; c < count; ++c) {
+    if (kept[c] == 0) continue;
+    first[c] = static_cast<uint32_t>(nearest[c].load());
+    chosen.push_back(first[c]);
+  }
   std::vector<std::atomic<uint64_t>>().swap(nearest);
   std::sort(grouped.begin(), grouped.end());
-  chosen.reserve(count);
-  AddExtraPoints(positions, kept, grouped, chosen);
+  std::vector<float> distance;
+  std::vector<size_t> more;
+  for (size_t begin = 0; begin < grouped.size();) {
+    const uint32_t c = grouped[begin].first;
+    size_t end = begin;
+    while (end < grouped.size() && grouped[end].first == c) ++end;
+    size_t at = begin;
+    while (grouped[at].second != first[c]) ++at;
+    more.clear();
+    SpreadInCell(
+        end - begin,
+        [&](size_t j) -> const Vec3f& { return tile.positions[grouped[begin + j].second]; },
+        at - begin, kept[c], distance, more);
+    for (size_t j : more) chosen.push_back(grouped[begin + j].second);
+    begin = end;
+  }
+  const uint64_t end_point = tile.first_point + tile.positions.size();
+  const auto from =
+      std::lower_bound(state.shared_chosen.begin(), state.shared_chosen.end(), tile.first_point);
+  for (auto it = from; it != state.shared_chosen.end() && *it < end_point; ++it) {
+    chosen.push_back(static_cast<uint32_t>(*it - tile.first_point));
+  }
   std::sort(chosen.begin(), chosen.end());
   return chosen;
 }

@@ -3,28 +3,65 @@
 // leaf, per-leaf rounding leaves holes wherever neighbouring leaves all round down; a grid
 // spaces the kept points as evenly as a voxel grid does (ALGORITHMS.md §3: "flat leaves are
 // merged with flat neighbours"), while keeping original points rather than centroids.
+//
+// The grid is one over the whole cloud, which the tiled engine holds as tiles (nodes of the
+// global octree). Its decisions (the cell size, how many points each cell keeps, and the cells
+// that straddle tiles) are made once over every tile (FlatGridPlan::Make); then each tile picks
+// its own points (FlatGridPlan::SelectIn). The result does not depend on the tiling.
 #pragma once
 
 #include <cstdint>
+#include <functional>
+#include <memory>
 #include <span>
 #include <vector>
 
+#include "core/base/status.h"
 #include "core/geometry/point_batch.h"
 #include "core/octree/octree.h"
 
 namespace pcm {
 
-// Indices of `count` points among the points of the leaves with a nonzero `density` (1, 2 or 3:
-// a leaf of density d is sampled on cells of side s / sqrt(d), so it keeps about d times as many
-// points per area; thesis §4.4.3). Each occupied cell keeps the point nearest the centre of its
-// points' bounding box (which bounds the distance to the cell's farthest point better than the
-// mean does); the cell side s is searched so that the cell count comes within 0.5 % below
-// `count`, and the remaining points go to the cells holding most points per kept point, each
-// the point farthest from those the cell keeps. All points when `count` reaches their number.
-// Sorted ascending; deterministic. Memory: about 60 bytes a kept point.
-// REQUIRES: density.size() == leaves.size(), density values in [0, 3].
-std::vector<uint32_t> SelectOnGrid(std::span<const Vec3f> positions, std::span<const Leaf> leaves,
-                                   std::span<const uint8_t> density, const Cube& root,
-                                   uint64_t count);
+// One tile's grid points: the points of its leaves with a nonzero density (1, 2 or 3: a leaf of
+// density d is sampled on cells of side s / sqrt(d), so it keeps about d times as many points per
+// area; thesis §4.4.3).
+struct GridTile {
+  std::span<const Vec3f> positions;  // the tile's points, its leaves' in Morton order
+  std::span<const Leaf> leaves;      // begin/count index `positions`
+  std::span<const uint8_t> density;  // per leaf, in [0, 3]
+  NodeKey key;                       // the tile's node; the root for a whole cloud
+  uint64_t first_point = 0;          // the global index of positions[0]: tiles' points in order
+};
+
+// Calls visit on every tile in Morton order and returns the first error, of loading a tile or of
+// visit. The plan visits the tiles a few times (about one pass per step of its cell-size search).
+using GridTileVisitor = std::function<Status(const std::function<Status(const GridTile&)>& visit)>;
+
+class FlatGridPlan {
+ public:
+  // Plans the choice of `count` points among all tiles' grid points: each occupied cell keeps the
+  // point nearest the centre of its points' bounding box (which bounds the distance to the cell's
+  // farthest point better than the mean does); the cell side s is searched so that the cell count
+  // comes within 0.5 % below `count`, and the remaining points go to the cells holding most
+  // points per kept point, each the point farthest from those the cell keeps. All points when
+  // `count` reaches their number. Deterministic. Memory: the cells straddling tiles, and with a
+  // single tile its cells (about 60 bytes a kept point).
+  static Result<FlatGridPlan> Make(const Cube& root, size_t tiles, uint64_t count,
+                                   const GridTileVisitor& for_each_tile);
+
+  FlatGridPlan(FlatGridPlan&&) noexcept;
+  FlatGridPlan& operator=(FlatGridPlan&&) noexcept;
+  ~FlatGridPlan();
+
+  // The chosen points of `tile` (one of those Make visited): indices into tile.positions,
+  // ascending. Thread-safe.
+  std::vector<uint32_t> SelectIn(const GridTile& tile) const;
+
+  struct State;
+
+ private:
+  explicit FlatGridPlan(std::unique_ptr<State> state);
+  std::unique_ptr<State> state_;
+};
 
 }  // namespace pcm

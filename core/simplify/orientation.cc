@@ -10,18 +10,23 @@ namespace pcm {
 namespace {
 
 constexpr int kBuckets = 64;
+// Within a block only links this trusted (a score of 0.5 and more) join leaves into one part;
+// the others are left to the second level, which weighs them against the links between blocks.
+constexpr int kTrustedBucket = 47;
 
-// Trust in orienting `b` from `a`, in [-1, 1].
-float LinkScore(const LeafFrames& frames, uint32_t a, uint32_t b) {
-  const Vec3f& na = frames.normals[a];
-  const Vec3f& nb = frames.normals[b];
+// Trust in orienting a leaf of normal `nb` and centroid `cb` from one of `na`, `ca`, in [-1, 1].
+float LinkScore(const Vec3f& na, const Vec3f& ca, const Vec3f& nb, const Vec3f& cb) {
   const float parallel = std::abs(na.dot(nb));
-  Vec3f step = frames.centroids[b] - frames.centroids[a];
+  Vec3f step = cb - ca;
   const float length = step.norm();
   if (!(length > 0)) return parallel;
   step /= length;
   const float off_tangent = 0.5f * (std::abs(step.dot(na)) + std::abs(step.dot(nb)));
   return parallel - off_tangent;
+}
+
+float LinkScore(const LeafFrames& frames, uint32_t a, uint32_t b) {
+  return LinkScore(frames.normals[a], frames.centroids[a], frames.normals[b], frames.centroids[b]);
 }
 
 int BucketOf(float score) {
@@ -92,104 +97,130 @@ void Propagate(std::span<const uint32_t> seeds, ForEachLink for_each_link, SeedS
 }
 
 // +1 when b's normal agrees with a's as they are, else -1.
-int8_t Relation(const LeafFrames& frames, uint32_t a, uint32_t b) {
-  return frames.normals[a].dot(frames.normals[b]) >= 0 ? 1 : -1;
+int8_t Relation(const Vec3f& na, const Vec3f& nb) { return na.dot(nb) >= 0 ? 1 : -1; }
+
+void SplitIntoBlocks(std::span<const Leaf> leaves, std::span<const uint64_t> prefix, size_t begin,
+                     size_t end, NodeKey node, uint32_t first, std::vector<uint32_t>& out) {
+  if (end - begin <= 1 || prefix[end] - prefix[begin] <= kOrientationBlockPoints) {
+    out.push_back(first + static_cast<uint32_t>(begin));
+    return;
+  }
+  for (int octant = 0; octant < 8 && begin < end; ++octant) {
+    const NodeKey child = node.Child(octant);
+    const uint64_t child_end = child.MortonEnd();
+    size_t split = begin;
+    while (split < end && leaves[split].key.MortonBegin() < child_end) ++split;
+    if (split > begin) SplitIntoBlocks(leaves, prefix, begin, split, child, first, out);
+    begin = split;
+  }
 }
 
 }  // namespace
 
-LeafOrienter::LeafOrienter(const LeafFrames& frames)
+std::vector<uint32_t> OrientationBlocks(std::span<const Leaf> leaves, NodeKey start,
+                                        uint32_t first) {
+  std::vector<uint64_t> prefix(leaves.size() + 1, 0);
+  for (size_t i = 0; i < leaves.size(); ++i) prefix[i + 1] = prefix[i] + leaves[i].count;
+  std::vector<uint32_t> begin;
+  if (!leaves.empty()) SplitIntoBlocks(leaves, prefix, 0, leaves.size(), start, first, begin);
+  begin.push_back(first + static_cast<uint32_t>(leaves.size()));
+  return begin;
+}
+
+LeafOrienter::LeafOrienter(const LeafFrames& frames, std::vector<uint32_t> block_begin)
     : frames_(frames),
-      leaves_(static_cast<uint32_t>(frames.normals.size())),
-      sign_(leaves_, 0),
-      part_(leaves_, 0),
-      block_parts_((leaves_ + kBlockLeaves - 1) / kBlockLeaves),
-      block_links_(block_parts_.size()) {}
+      block_begin_(std::move(block_begin)),
+      sign_(block_begin_.back() - block_begin_.front(), 0),
+      part_(sign_.size(), 0),
+      block_parts_(blocks()),
+      block_links_(blocks()) {
+  assert(!block_begin_.empty());
+}
 
 void LeafOrienter::OrientBlock(uint32_t block, const AdjacencyRows& rows) {
   const uint32_t begin = BlockBegin(block), end = BlockEnd(block);
-  assert(rows.first == begin && rows.rows() == end - begin);
   const uint32_t size = end - begin;
+  const uint32_t offset = begin - block_begin_.front();
   std::vector<uint32_t> by_height(size);
   std::iota(by_height.begin(), by_height.end(), 0u);
   std::stable_sort(by_height.begin(), by_height.end(), [&](uint32_t a, uint32_t b) {
     return frames_.top_z[begin + a] > frames_.top_z[begin + b];
   });
-  std::vector<CrossLink>& links = block_links_[block];
+  std::vector<BlockLink>& links = block_links_[block];
   auto for_each_link = [&](uint32_t local, auto visit) {
     const uint32_t leaf = begin + local;
     for (uint32_t next : rows.Of(leaf)) {
-      if (next >= begin && next < end) {
-        visit(next - begin, BucketOf(LinkScore(frames_, leaf, next)),
-              Relation(frames_, leaf, next));
+      const int bucket =
+          next >= begin && next < end ? BucketOf(LinkScore(frames_, leaf, next)) : -1;
+      if (bucket >= kTrustedBucket) {
+        visit(next - begin, bucket, Relation(frames_.normals[leaf], frames_.normals[next]));
       } else if (leaf < next) {
-        links.push_back({leaf, next});  // scored in Finish, when next's normal is final too
+        links.push_back({leaf, next});  // scored in level 2, when next's normal is final too
       }
     }
   };
   auto seed_sign = [&](uint32_t local) -> int8_t {
     return frames_.normals[begin + local].z() >= 0 ? 1 : -1;
   };
-  Propagate(by_height, for_each_link, seed_sign, std::span(sign_).subspan(begin, size),
-            std::span(part_).subspan(begin, size), &block_parts_[block]);
+  std::vector<uint32_t>& seeds = block_parts_[block];
+  Propagate(by_height, for_each_link, seed_sign, std::span(sign_).subspan(offset, size),
+            std::span(part_).subspan(offset, size), &seeds);
+  for (uint32_t& seed : seeds) seed += begin;
 }
 
-std::vector<int8_t> LeafOrienter::Finish() {
-  const uint32_t blocks = this->blocks();
-  std::vector<uint32_t> first_part(blocks + 1, 0);
-  for (uint32_t b = 0; b < blocks; ++b) first_part[b + 1] = first_part[b] + block_parts_[b].size();
-  const uint32_t parts = first_part[blocks];
-  auto part_of = [&](uint32_t leaf) { return first_part[leaf / kBlockLeaves] + part_[leaf]; };
-  struct PartLink {
+BlockOrientation LeafOrienter::Take() && {
+  BlockOrientation out;
+  out.first_leaf = block_begin_.front();
+  uint32_t parts = 0;
+  for (uint32_t b = 0; b < blocks(); ++b) {
+    for (uint32_t i = BlockBegin(b); i < BlockEnd(b); ++i) part_[i - out.first_leaf] += parts;
+    parts += static_cast<uint32_t>(block_parts_[b].size());
+    out.part_seed.insert(out.part_seed.end(), block_parts_[b].begin(), block_parts_[b].end());
+    out.links.insert(out.links.end(), block_links_[b].begin(), block_links_[b].end());
+  }
+  out.sign = std::move(sign_);
+  out.part = std::move(part_);
+  return out;
+}
+
+PartLink ScoreLink(uint32_t a_part, const LinkEnd& a, uint32_t b_part, const LinkEnd& b) {
+  return PartLink{
+      a_part, b_part,
+      static_cast<int8_t>(BucketOf(LinkScore(a.normal, a.centroid, b.normal, b.centroid))),
+      static_cast<int8_t>(Relation(a.normal, b.normal) * a.sign * b.sign)};
+}
+
+std::vector<int8_t> OrientParts(std::span<const float> part_top_z,
+                                std::span<const PartLink> links) {
+  const auto parts = static_cast<uint32_t>(part_top_z.size());
+  struct Edge {
     uint32_t other;
     int8_t bucket;
     int8_t relation;
   };
   std::vector<uint32_t> offsets(parts + 1, 0);
-  for (const auto& links : block_links_) {
-    for (const CrossLink& l : links) ++offsets[part_of(l.a) + 1], ++offsets[part_of(l.b) + 1];
-  }
+  for (const PartLink& l : links) ++offsets[l.a + 1], ++offsets[l.b + 1];
   for (uint32_t p = 0; p < parts; ++p) offsets[p + 1] += offsets[p];
-  std::vector<PartLink> part_links(offsets[parts]);
-  {
-    std::vector<uint32_t> fill(offsets.begin(), offsets.end() - 1);
-    for (const auto& links : block_links_) {
-      for (const CrossLink& l : links) {
-        const auto bucket = static_cast<int8_t>(BucketOf(LinkScore(frames_, l.a, l.b)));
-        const int8_t relation =
-            static_cast<int8_t>(Relation(frames_, l.a, l.b) * sign_[l.a] * sign_[l.b]);
-        const uint32_t pa = part_of(l.a), pb = part_of(l.b);
-        part_links[fill[pa]++] = {pb, bucket, relation};
-        part_links[fill[pb]++] = {pa, bucket, relation};
-      }
-    }
+  std::vector<Edge> edges(offsets[parts]);
+  std::vector<uint32_t> fill(offsets.begin(), offsets.end() - 1);
+  for (const PartLink& l : links) {
+    edges[fill[l.a]++] = {l.b, l.bucket, l.relation};
+    edges[fill[l.b]++] = {l.a, l.bucket, l.relation};
   }
-  std::vector<std::vector<CrossLink>>().swap(block_links_);
   std::vector<uint32_t> seeds(parts);  // parts by their highest leaf, highest first
-  std::vector<uint32_t> top_leaf(parts);
-  for (uint32_t b = 0; b < blocks; ++b) {
-    for (uint32_t k = 0; k < block_parts_[b].size(); ++k) {
-      top_leaf[first_part[b] + k] = b * kBlockLeaves + block_parts_[b][k];
-    }
-  }
   std::iota(seeds.begin(), seeds.end(), 0u);
-  std::stable_sort(seeds.begin(), seeds.end(), [&](uint32_t a, uint32_t b) {
-    return frames_.top_z[top_leaf[a]] > frames_.top_z[top_leaf[b]];
-  });
+  std::stable_sort(seeds.begin(), seeds.end(),
+                   [&](uint32_t a, uint32_t b) { return part_top_z[a] > part_top_z[b]; });
   std::vector<int8_t> flip(parts, 0);
   auto for_each_link = [&](uint32_t p, auto visit) {
     for (uint32_t k = offsets[p]; k < offsets[p + 1]; ++k) {
-      visit(part_links[k].other, part_links[k].bucket, part_links[k].relation);
+      visit(edges[k].other, edges[k].bucket, edges[k].relation);
     }
   };
   // A part seeding its connected set keeps its orientation: its top leaf already points to +z.
   Propagate(
       seeds, for_each_link, [](uint32_t) -> int8_t { return 1; }, flip, {}, nullptr);
-  std::vector<int8_t> sign = std::move(sign_);
-  for (uint32_t leaf = 0; leaf < leaves_; ++leaf) {
-    sign[leaf] = static_cast<int8_t>(sign[leaf] * flip[part_of(leaf)]);
-  }
-  return sign;
+  return flip;
 }
 
 }  // namespace pcm

@@ -5,6 +5,7 @@
 
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -70,10 +71,34 @@ struct LeafClasses {
 LeafClasses ClassifyLeaves(const PointBatch& cloud, const Octree& octree,
                            const SimplifyOptions& options);
 
-// Simplifies `cloud` (any attributes; only positions are used). The result is the same for any
-// number of threads. INVALID_ARGUMENT for an empty cloud or bad options, CANCELLED when the
-// context asks.
+// Simplifies `cloud` (any attributes; only positions are used): SimplifyTiles with the whole
+// cloud as one tile. The result is the same for any number of threads. INVALID_ARGUMENT for an
+// empty cloud or bad options, CANCELLED when the context asks.
 Result<SimplifyResult> Simplify(PointBatch cloud, const SimplifyOptions& options,
                                 const JobContext& context = {});
+
+// A cloud cut into tiles (core/tiles): nodes of one octree over root(), in Morton order, holding
+// every point once. Each tile's parent node holds more than kOrientationBlockPoints (4096) and
+// more than a leaf's capacity of points, so a tile's leaves and orientation blocks are the whole
+// cloud's there: PlanTiles with a budget of at least 4096 gives such tiles.
+class SimplifyTiles {
+ public:
+  virtual ~SimplifyTiles() = default;
+  virtual const Cube& root() const = 0;
+  virtual size_t tiles() const = 0;
+  virtual NodeKey key(size_t tile) const = 0;
+  virtual uint64_t points(size_t tile) const = 0;
+  // The tile's points, positions at least, in any order. Called once a tile, from any thread;
+  // thread-safe for distinct tiles.
+  virtual Result<PointBatch> Read(size_t tile) = 0;
+};
+
+// Receives each tile's share of the result, tile after tile (so leaves in Morton order).
+using SimplifiedTile = std::function<Status(size_t tile, PointBatch&& points)>;
+
+// Simplifies a tiled cloud: the same points, byte for byte, as Simplify of the whole cloud, for
+// any tiling. FAILED_PRECONDITION when the tiles break the rule above.
+Result<SimplifyStats> SimplifyTiled(SimplifyTiles& tiles, const SimplifyOptions& options,
+                                    const SimplifiedTile& output, const JobContext& context = {});
 
 }  // namespace pcm

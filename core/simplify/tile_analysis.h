@@ -1,0 +1,88 @@
+// Simplification's first pass over one tile (a node of the global octree; the root for a whole
+// cloud): per-leaf PCA and classes, special leaves resolved by their neighbours, and orientation's
+// first level (core/simplify/orientation.h). Leaves beside the tile (its halo, from the tiles
+// around it) are read for their points only, so the tile's results are the whole cloud's there.
+// Private to core/simplify.
+#pragma once
+
+#include <cstdint>
+#include <limits>
+#include <vector>
+
+#include "core/features/classify.h"
+#include "core/geometry/point_batch.h"
+#include "core/octree/octree.h"
+#include "core/simplify/leaf_selection.h"
+#include "core/simplify/orientation.h"
+#include "core/simplify/simplify.h"
+
+namespace pcm::simplify_internal {
+
+inline constexpr uint32_t kNone = std::numeric_limits<uint32_t>::max();
+// merged_into of a special leaf merged into a leaf of another tile (OutgoingMerge).
+inline constexpr uint32_t kElsewhere = kNone - 1;
+
+// What the later steps need of each leaf, kept small: a job may have millions of leaves.
+struct LeafSummary {
+  LeafClass leaf_class = LeafClass::kSpecial;  // from the leaf's own points
+  ClassRule rule = ClassRule::kSpecial;
+  // The class the leaf is simplified as: its own, or for a special leaf the class of its
+  // neighbourhood (its points and its neighbours').
+  LeafClass acts_as = LeafClass::kFlat;
+  // §4.4.3: curved flat leaves (λ0 above 0.03, 0.075) keep two or three times as many points;
+  // special leaves count as flat.
+  uint8_t flat_weight = 1;
+  // Special leaves: the crease or corner leaf taking them (a leaf of the tile, or kElsewhere).
+  uint32_t merged_into = kNone;
+  uint32_t geometry = kNone;  // leaves simplified as crease or corner: their frame's index
+};
+
+// A special leaf of the tile merged into a leaf of another tile.
+struct OutgoingMerge {
+  uint32_t source = 0;  // the tile's leaf
+  NodeKey target;
+};
+
+// A link of orientation leaving its block, in the order the blocks found them: scored when both
+// leaves are the tile's, else waiting for the other tile's frame of `b`.
+struct TileLink {
+  PartLink scored;  // parts numbered within the tile; b's part unknown when pending
+  bool pending = false;
+  LinkEnd a;  // when pending
+  NodeKey b;  // when pending
+};
+
+// A leaf of the tile beside another tile's: what that tile's links to it need.
+struct BoundaryFrame {
+  NodeKey key;
+  LinkEnd end;
+  uint32_t part = 0;  // within the tile
+};
+
+struct TileAnalysis {
+  // Per leaf of the tile.
+  std::vector<LeafSummary> summaries;
+  std::vector<Vec3f> normals;  // unit, before orientation
+  std::vector<int8_t> sign;    // orientation's first level
+  std::vector<uint32_t> part;  // orientation part, numbered within the tile
+  // Frames of the leaves simplified as crease or corner, in leaf order (LeafSummary::geometry).
+  std::vector<LeafGeometry> geometries;
+  std::vector<float> part_top_z;  // per part: its seed's top z
+  std::vector<TileLink> links;
+  std::vector<BoundaryFrame> boundary;  // in Morton order
+  std::vector<OutgoingMerge> merges_out;
+};
+
+// A tile's leaves among others: `cloud` and `tree` hold the tile's leaves, at
+// [own_begin, own_end), and its halo around them, all leaves adjacent to the tile's.
+struct TileView {
+  const PointBatch& cloud;
+  const Octree& tree;
+  uint32_t own_begin = 0;
+  uint32_t own_end = 0;
+  NodeKey key;  // the tile's node
+};
+
+TileAnalysis AnalyzeTile(const TileView& view, const SimplifyOptions& options);
+
+}  // namespace pcm::simplify_internal
