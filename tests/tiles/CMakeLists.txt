@@ -1,1 +1,2 @@
-pcm_test(tiles_test SOURCES tile_files_test.cc tile_plan_test.cc tile_set_test.cc DEPS pcm_tiles)
+pcm_test(tiles_test SOURCES tile_files_test.cc tile_flow_test.cc tile_plan_test.cc tile_set_test.cc
+         DEPS pcm_tiles TIMEOUT 120)
