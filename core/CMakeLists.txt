@@ -6,7 +6,8 @@ function(pcm_library name)
   target_link_libraries(${name} PUBLIC ${ARG_DEPS})
 endfunction()
 
-pcm_library(pcm_base SOURCES base/status.cc base/job_context.cc base/prefault.cc)
+pcm_library(pcm_base SOURCES base/byte_size.cc base/job_context.cc base/prefault.cc
+            base/status.cc)
 pcm_library(pcm_geometry SOURCES geometry/point_batch.cc geometry/box.cc geometry/kd_tree.cc
             DEPS pcm_base Eigen3::Eigen nanoflann::nanoflann)
 pcm_library(pcm_io SOURCES io/file_reader.cc io/format_detect.cc io/io_errors.cc io/mesh_file.cc
@@ -27,12 +28,14 @@ pcm_library(pcm_sampling SOURCES sampling/surface_sampler.cc DEPS pcm_io)
 pcm_library(pcm_features SOURCES features/pca.cc features/classify.cc features/plane_fit.cc
             DEPS pcm_octree)
 pcm_library(pcm_simplify SOURCES simplify/budget.cc simplify/flat_grid.cc simplify/leaf_selection.cc
-            simplify/orientation.cc simplify/tile_analysis.cc simplify/simplify.cc
-            DEPS pcm_features TBB::tbb)
+            simplify/orientation.cc simplify/tile_analysis.cc simplify/tile_keeper.cc
+            simplify/simplify.cc
+            DEPS pcm_features pcm_tiles TBB::tbb)
 pcm_library(pcm_refine SOURCES refine/fan.cc refine/local_surface.cc refine/loop_rules.cc
             refine/refine.cc DEPS pcm_octree TBB::tbb)
-pcm_library(pcm_pipeline SOURCES pipeline/job_io.cc pipeline/refine_job.cc
-            pipeline/simplify_job.cc DEPS pcm_simplify pcm_refine pcm_io)
+pcm_library(pcm_pipeline SOURCES pipeline/engine.cc pipeline/job_io.cc pipeline/refine_job.cc
+            pipeline/simplify_job.cc pipeline/tile_adapters.cc
+            DEPS pcm_simplify pcm_refine pcm_tiles pcm_io)
 pcm_library(pcm_render SOURCES render/camera.cc render/font.cc render/image.cc render/png.cc
             render/render.cc render/shading.cc render/splat.cc
             DEPS pcm_geometry PNG::PNG TBB::tbb)

@@ -33,7 +33,8 @@ struct Progress {
 struct JobContext {
   // Set by another thread to ask the job to stop; the job then returns CANCELLED. May be null.
   const std::atomic<bool>* cancelled = nullptr;
-  // Called from the job's calling thread, at most a few hundred times a job. May be empty.
+  // Called at most a few hundred times a job, from one thread at a time (not always the
+  // caller's: the tiled engine reports its output from the thread writing it). May be empty.
   std::function<void(const Progress&)> on_progress{};
   // Worker threads for parallel steps; 0 = all cores. Results do not depend on it.
   int threads = 0;

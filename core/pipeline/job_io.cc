@@ -27,7 +27,7 @@ Result<PointBatch> ReadAll(PointSource& source, Attributes attributes, const Job
   return cloud;
 }
 
-Status WriteAll(const PointBatch& points, PointSink& sink, const JobContext& context) {
+Status WriteChunks(const PointBatch& points, PointSink& sink, const JobContext& context) {
   PointBatch chunk(points.attributes());
   chunk.Reserve(std::min(points.size(), kWriteChunkPoints));
   chunk.PrefaultAppend(kWriteChunkPoints);
@@ -39,6 +39,11 @@ Status WriteAll(const PointBatch& points, PointSink& sink, const JobContext& con
     if (context.IsCancelled()) return CancelledError("job cancelled while writing its output");
     context.Report(Phase::kWrite, end, points.size());
   }
+  return Status::Ok();
+}
+
+Status WriteAll(const PointBatch& points, PointSink& sink, const JobContext& context) {
+  PCM_RETURN_IF_ERROR(WriteChunks(points, sink, context));
   return sink.Commit();
 }
 

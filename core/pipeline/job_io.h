@@ -20,6 +20,9 @@ inline double SecondsSince(Clock::time_point start) {
 // count). CANCELLED when the context asks.
 Result<PointBatch> ReadAll(PointSource& source, Attributes attributes, const JobContext& context);
 
+// Writes `points` to `sink` in chunks of 64 k points.
+Status WriteChunks(const PointBatch& points, PointSink& sink, const JobContext& context);
+
 // Writes `points` to `sink` in chunks of 64 k points, then commits it.
 Status WriteAll(const PointBatch& points, PointSink& sink, const JobContext& context);
 

@@ -4,6 +4,7 @@
 
 #include <tbb/task_arena.h>
 
+#include "core/base/byte_size.h"
 #include "core/pipeline/job_io.h"
 
 namespace pcm {
@@ -37,9 +38,29 @@ std::vector<std::string> RefineHeaderComments(const RefineOptions& options, uint
   return comments;
 }
 
+namespace {
+
+// Refinement runs as one tile, in memory: RESOURCE_EXHAUSTED when the output it asks for would not
+// fit the job's memory limit.
+Status CheckRefineMemory(const RefineOptions& options, uint64_t input_points,
+                         const EngineOptions& engine) {
+  const Result<uint64_t> target = RefineTarget(options, input_points);
+  if (!target.ok()) return Status::Ok();  // Refine reports it
+  const uint64_t needed = RefineMemoryFor(*target);
+  if (needed <= engine.memory_limit) return Status::Ok();
+  return ResourceExhaustedError(
+      "refining to " + std::to_string(*target) + " points needs about " + FormatByteSize(needed) +
+      " but the memory limit is " + FormatByteSize(engine.memory_limit) +
+      ": raise --memory-limit or ask for fewer points (refinement runs as one tile in memory)");
+}
+
+}  // namespace
+
 Result<RefineJobSummary> RunRefineJob(PointSource& source, const SinkFactory& open_sink,
-                                      RefineOptions options, const JobContext& context) {
+                                      RefineOptions options, const JobContext& context,
+                                      const EngineOptions& engine) {
   PCM_RETURN_IF_ERROR(ValidateRefineOptions(options));
+  PCM_RETURN_IF_ERROR(ValidateEngineOptions(engine));
   const auto job_start = Clock::now();
   RefineJobSummary summary;
   summary.input_format = source.info().format;
@@ -58,12 +79,16 @@ Result<RefineJobSummary> RunRefineJob(PointSource& source, const SinkFactory& op
         "the input has no normals (nx ny nz): refine needs the oriented normals pcm simplify "
         "writes; run `pcm simplify IN OUT --rate 1` to add them");
   }
+  if (const auto declared = source.info().point_count) {
+    PCM_RETURN_IF_ERROR(CheckRefineMemory(options, *declared, engine));
+  }
   tbb::task_arena arena(context.threads > 0 ? context.threads : tbb::task_arena::automatic);
   Result<RefineJobSummary> outcome = arena.execute([&]() -> Result<RefineJobSummary> {
     auto start = Clock::now();
     PCM_ASSIGN_OR_RETURN(PointBatch cloud, pipeline_internal::ReadAll(source, attributes, context));
     summary.seconds_read = SecondsSince(start);
     const uint64_t input_points = cloud.size();
+    PCM_RETURN_IF_ERROR(CheckRefineMemory(options, input_points, engine));
     PCM_ASSIGN_OR_RETURN(RefineResult result, Refine(std::move(cloud), options, context));
     summary.stats = result.stats;
     start = Clock::now();

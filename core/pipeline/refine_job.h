@@ -8,6 +8,7 @@
 #include "core/base/job_context.h"
 #include "core/base/status.h"
 #include "core/io/point_stream.h"
+#include "core/pipeline/engine.h"
 #include "core/pipeline/job.h"
 #include "core/refine/refine.h"
 
@@ -28,7 +29,10 @@ std::vector<std::string> RefineHeaderComments(const RefineOptions& options, uint
 // Reads `source` whole, refines it and writes the result through the sink, committing it only
 // on success. The options' original point count, when not set, comes from the source's
 // "pcm original_points" header comment. The output does not depend on `context.threads`.
+// Refinement runs as one tile in memory: RESOURCE_EXHAUSTED, before reading the input when its
+// count is declared, when the output asked for would not fit engine.memory_limit.
 Result<RefineJobSummary> RunRefineJob(PointSource& source, const SinkFactory& open_sink,
-                                      RefineOptions options, const JobContext& context = {});
+                                      RefineOptions options, const JobContext& context = {},
+                                      const EngineOptions& engine = {});
 
 }  // namespace pcm

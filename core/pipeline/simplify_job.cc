@@ -3,6 +3,8 @@
 #include <tbb/task_arena.h>
 
 #include "core/pipeline/job_io.h"
+#include "core/pipeline/tile_adapters.h"
+#include "core/tiles/tile_set.h"
 
 namespace pcm {
 
@@ -27,28 +29,79 @@ std::vector<std::string> SimplifyHeaderComments(const SimplifyOptions& options,
   return comments;
 }
 
+namespace {
+
+// The job once its input is in tiles: simplified whole in memory when it is one, else tile by
+// tile with the tiles waiting on disk between passes. Writes the output as it comes.
+Result<SimplifyStats> SimplifyTileSet(TileSet& set, TileStorage& storage,
+                                      const std::filesystem::path& dir, const MemoryPlan& plan,
+                                      const SimplifyOptions& options, PointSink& sink,
+                                      const JobContext& context, SimplifyJobSummary& summary) {
+  const auto start = Clock::now();
+  auto first_output = [&] {
+    if (summary.seconds_first_output == 0) summary.seconds_first_output = SecondsSince(start);
+  };
+  if (set.in_memory()) {
+    PCM_ASSIGN_OR_RETURN(PointBatch cloud, set.Read(0));
+    PCM_ASSIGN_OR_RETURN(SimplifyResult result, Simplify(std::move(cloud), options, context));
+    first_output();
+    PCM_RETURN_IF_ERROR(pipeline_internal::WriteChunks(result.points, sink, context));
+    return result.stats;
+  }
+  pipeline_internal::TileSetTiles tiles(set);
+  pipeline_internal::FileScratch scratch(storage, dir);
+  uint64_t written = 0;
+  Result<SimplifyStats> stats = SimplifyTiled(
+      tiles, options,
+      [&](size_t, PointBatch&& points) -> Status {
+        first_output();
+        written += points.size();
+        return pipeline_internal::WriteChunks(points, sink, context);
+      },
+      context, TiledRunOptions{plan.tiles_in_flight, &scratch});
+  summary.peak_disk_bytes = std::max(summary.peak_disk_bytes, scratch.peak_bytes());
+  return stats;
+}
+
+}  // namespace
+
 Result<SimplifyJobSummary> RunSimplifyJob(PointSource& source, const SinkFactory& open_sink,
-                                          const SimplifyOptions& options,
-                                          const JobContext& context) {
+                                          const SimplifyOptions& options, const JobContext& context,
+                                          const EngineOptions& engine) {
   PCM_RETURN_IF_ERROR(ValidateSimplifyOptions(options));
+  PCM_RETURN_IF_ERROR(ValidateEngineOptions(engine));
   const auto job_start = Clock::now();
   SimplifyJobSummary summary;
   summary.input_format = source.info().format;
   tbb::task_arena arena(context.threads > 0 ? context.threads : tbb::task_arena::automatic);
   Result<SimplifyJobSummary> outcome = arena.execute([&]() -> Result<SimplifyJobSummary> {
     auto start = Clock::now();
+    PCM_ASSIGN_OR_RETURN(const JobDirectory dir, JobDirectory::Create(WorkDirParent(engine)));
+    std::unique_ptr<TileStorage> local;
+    TileStorage* storage = engine.storage;
+    if (storage == nullptr) storage = (local = LocalTileStorage()).get();
+    const MemoryPlan plan =
+        MemoryPlanFor(engine, source.info().point_count.value_or(0), context.threads);
+    TileSetOptions tiling;
+    tiling.work_dir = dir.path();
+    tiling.tile_budget = plan.tile_budget;
+    tiling.in_memory_points = plan.in_memory_points;
+    tiling.distribute_buffer_bytes = plan.distribute_buffer_bytes;
+    tiling.margin = options.octree.margin;
     // Positions only: simplification computes its own normals.
-    PCM_ASSIGN_OR_RETURN(PointBatch cloud, pipeline_internal::ReadAll(source, {}, context));
+    PCM_ASSIGN_OR_RETURN(TileSet set, BuildTileSet(source, *storage, tiling, context));
     summary.seconds_read = SecondsSince(start);
-    const uint64_t original_points = cloud.size();
-    PCM_ASSIGN_OR_RETURN(SimplifyResult result, Simplify(std::move(cloud), options, context));
-    summary.stats = result.stats;
+    summary.tiles = set.tiles();
+    summary.peak_disk_bytes = set.peak_bytes_on_disk();
     start = Clock::now();
     PCM_ASSIGN_OR_RETURN(
         std::unique_ptr<PointSink> sink,
-        open_sink({SimplifyHeaderComments(options, original_points), source.info().origin}));
-    PCM_RETURN_IF_ERROR(pipeline_internal::WriteAll(result.points, *sink, context));
-    summary.seconds_write = SecondsSince(start);
+        open_sink({SimplifyHeaderComments(options, set.points()), set.info().origin}));
+    PCM_ASSIGN_OR_RETURN(summary.stats, SimplifyTileSet(set, *storage, dir.path(), plan, options,
+                                                        *sink, context, summary));
+    const auto commit_start = Clock::now();
+    PCM_RETURN_IF_ERROR(sink->Commit());
+    summary.seconds_write = SecondsSince(commit_start);
     return summary;
   });
   if (outcome.ok()) outcome->seconds_total = SecondsSince(job_start);

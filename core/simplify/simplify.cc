@@ -1,6 +1,7 @@
 #include "core/simplify/simplify.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cassert>
 #include <chrono>
 #include <cmath>
@@ -8,11 +9,15 @@
 #include <vector>
 
 #include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+#include <tbb/task_group.h>
 
 #include "core/simplify/budget.h"
 #include "core/simplify/flat_grid.h"
 #include "core/simplify/orientation.h"
 #include "core/simplify/tile_analysis.h"
+#include "core/simplify/tile_keeper.h"
+#include "core/tiles/tile_flow.h"
 
 namespace pcm {
 namespace {
@@ -35,13 +40,9 @@ bool IsFeature(LeafClass c) { return c == LeafClass::kCrease || c == LeafClass::
 // selection: leaves simplified as flat. Only crease and corner leaves take merged leaves.
 bool OnFlatGrid(const LeafSummary& s) { return s.merged_into == kNone && !IsFeature(s.acts_as); }
 
-// A tile's points in leaf order, and its subtree of the global octree.
-struct SortedTile {
-  NodeKey key;
-  PointBatch points;
-  Octree tree;
-  uint64_t first_point = 0;  // global index of its first point
-};
+using simplify_internal::LeafResults;
+using simplify_internal::SortedTile;
+using simplify_internal::TileKeeper;
 
 // The lower corner and side of a node in finest cells.
 struct NodeSpan {
@@ -72,65 +73,50 @@ struct LeafPlace {
   }
 };
 
-class TiledCloud {
+// The tiles' nodes, in Morton order.
+class TileIndex {
  public:
-  explicit TiledCloud(std::vector<SortedTile> tiles) : tiles_(std::move(tiles)) {}
-  size_t size() const { return tiles_.size(); }
-  const SortedTile& operator[](size_t t) const { return tiles_[t]; }
+  explicit TileIndex(std::vector<NodeKey> keys) : keys_(std::move(keys)) {}
+  size_t size() const { return keys_.size(); }
+  NodeKey operator[](size_t t) const { return keys_[t]; }
 
-  // The leaf with key `key`. REQUIRES: it is one.
-  LeafPlace Find(NodeKey key) const {
-    const uint64_t code = key.MortonBegin();
-    const auto tile =
-        std::upper_bound(tiles_.begin(), tiles_.end(), code,
-                         [](uint64_t c, const SortedTile& t) { return c < t.key.MortonBegin(); }) -
-        1;
-    const auto leaves = tile->tree.leaves();
-    const auto leaf =
-        std::lower_bound(leaves.begin(), leaves.end(), code,
-                         [](const Leaf& l, uint64_t c) { return l.key.MortonBegin() < c; });
-    assert(leaf != leaves.end() && leaf->key == key);
-    return {static_cast<uint32_t>(tile - tiles_.begin()),
-            static_cast<uint32_t>(leaf - leaves.begin())};
+  // The first tile whose node starts at or after the Morton code `code`.
+  size_t FirstAtOrAfter(uint64_t code) const {
+    return std::partition_point(keys_.begin(), keys_.end(),
+                                [&](NodeKey k) { return k.MortonBegin() < code; }) -
+           keys_.begin();
   }
-  std::span<const Vec3f> PointsOf(LeafPlace place) const {
-    const SortedTile& tile = tiles_[place.tile];
-    const Leaf& leaf = tile.tree.leaves()[place.leaf];
-    return tile.points.positions().subspan(leaf.begin, leaf.count);
+  // The tile holding node `key`. REQUIRES: one does.
+  uint32_t TileOf(NodeKey key) const {
+    const uint64_t code = key.MortonBegin();
+    const size_t t = std::partition_point(keys_.begin(), keys_.end(),
+                                          [&](NodeKey k) { return k.MortonBegin() <= code; }) -
+                     keys_.begin() - 1;
+    assert(keys_[t].Contains(key));
+    return static_cast<uint32_t>(t);
   }
 
  private:
-  std::vector<SortedTile> tiles_;
+  std::vector<NodeKey> keys_;
 };
 
-// A tile with the leaves of the other tiles that touch it: what its analysis reads.
-struct TileWithHalo {
-  PointBatch points;
-  Octree tree;
-  uint32_t own_begin = 0;
-  uint32_t own_end = 0;
-};
+// The index of the leaf `key` among `leaves` (Morton order). REQUIRES: it is there.
+uint32_t LeafIndexOf(std::span<const Leaf> leaves, NodeKey key) {
+  const uint64_t code = key.MortonBegin();
+  const auto it = std::partition_point(leaves.begin(), leaves.end(),
+                                       [&](const Leaf& l) { return l.key.MortonBegin() < code; });
+  assert(it != leaves.end() && it->key == key);
+  return static_cast<uint32_t>(it - leaves.begin());
+}
 
 // The tiles other than `t` whose cubes meet t's: those holding or inside the 26 cells around it
 // at its level.
-std::vector<uint32_t> TilesAround(const TiledCloud& cloud, size_t t) {
-  const NodeKey key = cloud[t].key;
+std::vector<uint32_t> TilesAround(const TileIndex& tiles, size_t t) {
+  const NodeKey key = tiles[t];
   const int level = key.level();
   const Cell cell = key.cell();
   const int64_t cells = int64_t{1} << level;
   std::vector<uint32_t> around;
-  auto first_at_or_after = [&](uint64_t code) {
-    size_t lo = 0, hi = cloud.size();
-    while (lo < hi) {
-      const size_t mid = (lo + hi) / 2;
-      if (cloud[mid].key.MortonBegin() < code) {
-        lo = mid + 1;
-      } else {
-        hi = mid;
-      }
-    }
-    return lo;
-  };
   for (int dx = -1; dx <= 1; ++dx) {
     for (int dy = -1; dy <= 1; ++dy) {
       for (int dz = -1; dz <= 1; ++dz) {
@@ -142,18 +128,18 @@ std::vector<uint32_t> TilesAround(const TiledCloud& cloud, size_t t) {
         const NodeKey next = NodeKey::FromCell(
             level,
             Cell{static_cast<uint32_t>(x), static_cast<uint32_t>(y), static_cast<uint32_t>(z)});
-        size_t u = first_at_or_after(next.MortonBegin());
-        if (u < cloud.size() && cloud[u].key.MortonBegin() == next.MortonBegin() &&
-            cloud[u].key.Contains(next)) {
+        size_t u = tiles.FirstAtOrAfter(next.MortonBegin());
+        if (u < tiles.size() && tiles[u].MortonBegin() == next.MortonBegin() &&
+            tiles[u].Contains(next)) {
           around.push_back(static_cast<uint32_t>(u));  // a tile at next's level or coarser
           continue;
         }
-        if (u > 0 && cloud[u - 1].key.Contains(next)) {
+        if (u > 0 && tiles[u - 1].Contains(next)) {
           around.push_back(static_cast<uint32_t>(u - 1));
           continue;
         }
-        for (; u < cloud.size() && cloud[u].key.MortonBegin() < next.MortonEnd(); ++u) {
-          if (Touches(key, cloud[u].key)) around.push_back(static_cast<uint32_t>(u));
+        for (; u < tiles.size() && tiles[u].MortonBegin() < next.MortonEnd(); ++u) {
+          if (Touches(key, tiles[u])) around.push_back(static_cast<uint32_t>(u));
         }
       }
     }
@@ -163,178 +149,233 @@ std::vector<uint32_t> TilesAround(const TiledCloud& cloud, size_t t) {
   return around;
 }
 
-TileWithHalo GatherHalo(const TiledCloud& cloud, size_t t) {
-  const SortedTile& own = cloud[t];
-  std::vector<std::pair<LeafPlace, Leaf>> halo;
-  for (const uint32_t u : TilesAround(cloud, t)) {
-    const auto leaves = cloud[u].tree.leaves();
-    for (uint32_t i = 0; i < leaves.size(); ++i) {
-      if (Touches(leaves[i].key, own.key)) halo.push_back({{u, i}, leaves[i]});
+// A tile with the leaves of the other tiles that touch it: what its analysis reads.
+struct TileWithHalo {
+  PointBatch points;
+  Octree tree;
+  uint32_t own_begin = 0;
+  uint32_t own_end = 0;
+};
+
+Result<TileWithHalo> GatherHalo(const TileKeeper& keeper, const TileIndex& tiles, size_t t,
+                                const SortedTile& own, const Cube& root) {
+  const NodeKey own_key = tiles[t];
+  struct Part {
+    std::vector<Leaf> leaves;  // begin: into points
+    std::vector<Vec3f> points;
+  };
+  std::vector<Part> parts;
+  std::vector<std::pair<size_t, size_t>> halo;  // (part, leaf in part)
+  for (const uint32_t u : TilesAround(tiles, t)) {
+    PCM_ASSIGN_OR_RETURN(const auto leaves, keeper.Leaves(u));
+    Part part;
+    for (const Leaf& leaf : *leaves) {
+      if (Touches(leaf.key, own_key)) part.leaves.push_back(leaf);
     }
+    PCM_ASSIGN_OR_RETURN(part.points, keeper.PointsOf(u, part.leaves));
+    uint32_t at = 0;
+    for (size_t i = 0; i < part.leaves.size(); ++i) {
+      part.leaves[i].begin = at;
+      at += part.leaves[i].count;
+      halo.emplace_back(parts.size(), i);
+    }
+    parts.push_back(std::move(part));
   }
-  std::sort(halo.begin(), halo.end(), [](const auto& a, const auto& b) {
-    return a.second.key.MortonBegin() < b.second.key.MortonBegin();
+  auto leaf_of = [&](const std::pair<size_t, size_t>& h) -> const Leaf& {
+    return parts[h.first].leaves[h.second];
+  };
+  std::sort(halo.begin(), halo.end(), [&](const auto& a, const auto& b) {
+    return leaf_of(a).key.MortonBegin() < leaf_of(b).key.MortonBegin();
   });
-  const auto own_leaves = own.tree.leaves();
-  const uint64_t own_code = own.key.MortonBegin();
+  const uint64_t own_code = own_key.MortonBegin();
   const size_t before =
       std::partition_point(halo.begin(), halo.end(),
-                           [&](const auto& h) { return h.second.key.MortonBegin() < own_code; }) -
+                           [&](const auto& h) { return leaf_of(h).key.MortonBegin() < own_code; }) -
       halo.begin();
   TileWithHalo out;
   size_t total = own.points.size();
-  for (const auto& h : halo) total += h.second.count;
+  for (const auto& h : halo) total += leaf_of(h).count;
   out.points.Resize(total);
   std::vector<Leaf> leaves;
-  leaves.reserve(own_leaves.size() + halo.size());
+  leaves.reserve(own.leaves.size() + halo.size());
   uint32_t at = 0;
-  auto add = [&](std::span<const Vec3f> points, const Leaf& leaf) {
-    std::copy(points.begin(), points.end(), out.points.positions().begin() + at);
+  auto add = [&](const Vec3f* points, const Leaf& leaf) {
+    std::copy(points, points + leaf.count, out.points.positions().begin() + at);
     leaves.push_back({leaf.key, at, leaf.count});
     at += leaf.count;
   };
-  for (size_t h = 0; h < before; ++h) add(cloud.PointsOf(halo[h].first), halo[h].second);
+  auto add_halo = [&](const std::pair<size_t, size_t>& h) {
+    add(parts[h.first].points.data() + leaf_of(h).begin, leaf_of(h));
+  };
+  for (size_t h = 0; h < before; ++h) add_halo(halo[h]);
   out.own_begin = static_cast<uint32_t>(leaves.size());
-  for (const Leaf& leaf : own_leaves) {
-    add(own.points.positions().subspan(leaf.begin, leaf.count), leaf);
-  }
+  for (const Leaf& leaf : own.leaves) add(own.points.positions().data() + leaf.begin, leaf);
   out.own_end = static_cast<uint32_t>(leaves.size());
-  for (size_t h = before; h < halo.size(); ++h) add(cloud.PointsOf(halo[h].first), halo[h].second);
-  out.tree = Octree::FromLeaves(own.tree.root(), std::move(leaves));
+  for (size_t h = before; h < halo.size(); ++h) add_halo(halo[h]);
+  out.tree = Octree::FromLeaves(root, std::move(leaves));
   return out;
 }
 
-TileAnalysis AnalyzeTileOf(const TiledCloud& cloud, size_t t, const SimplifyOptions& options) {
-  const SortedTile& own = cloud[t];
-  if (cloud.size() == 1) {
-    return AnalyzeTile(
-        TileView{own.points, own.tree, 0, static_cast<uint32_t>(own.tree.leaves().size()), own.key},
-        options);
+// What the global steps need of each tile's analysis; the rest waits in the keeper.
+struct TileGlobals {
+  std::vector<float> part_top_z;
+  std::vector<simplify_internal::TileLink> links;
+  std::vector<simplify_internal::BoundaryFrame> boundary;
+  std::vector<simplify_internal::OutgoingMerge> merges_out;
+  std::vector<LeafBudget> budgets;  // with the tile's own merges; others' are added later
+  std::vector<uint8_t> density;     // the flat grid's, per leaf: the budget weight, or 0
+};
+
+LeafBudget BudgetOf(const LeafSummary& s, uint32_t available, const KeepCounts& keep) {
+  if (s.merged_into != kNone) return LeafBudget{0, 0, 1};
+  switch (s.acts_as) {
+    case LeafClass::kCrease:
+      return {keep.crease_minimum, available, keep.feature_weight};
+    case LeafClass::kCorner:
+      return {keep.corner_minimum, available, keep.feature_weight};
+    default:
+      return {0, available, static_cast<float>(s.flat_weight)};
   }
-  const TileWithHalo halo = GatherHalo(cloud, t);
-  return AnalyzeTile(TileView{halo.points, halo.tree, halo.own_begin, halo.own_end, own.key},
-                     options);
 }
 
-// Orientation's second level over every tile's parts: the sign of each leaf, per tile.
-std::vector<std::vector<int8_t>> OrientAcrossTiles(const TiledCloud& cloud,
-                                                   const std::vector<TileAnalysis>& analyses) {
-  std::vector<uint32_t> first_part(analyses.size() + 1, 0);
-  for (size_t t = 0; t < analyses.size(); ++t) {
-    first_part[t + 1] = first_part[t] + static_cast<uint32_t>(analyses[t].part_top_z.size());
+TileGlobals GlobalsOf(TileAnalysis& analysis, const SortedTile& sorted, const KeepCounts& keep) {
+  TileGlobals g;
+  const auto& summaries = analysis.summaries;
+  std::vector<uint32_t> available(summaries.size());
+  for (size_t i = 0; i < summaries.size(); ++i) available[i] = sorted.leaves[i].count;
+  for (size_t i = 0; i < summaries.size(); ++i) {
+    const uint32_t target = summaries[i].merged_into;
+    if (target != kNone && target != kElsewhere) available[target] += sorted.leaves[i].count;
   }
+  g.budgets.resize(summaries.size());
+  g.density.assign(summaries.size(), 0);
+  for (size_t i = 0; i < summaries.size(); ++i) {
+    g.budgets[i] = BudgetOf(summaries[i], available[i], keep);
+    if (OnFlatGrid(summaries[i])) g.density[i] = summaries[i].flat_weight;
+  }
+  g.part_top_z = std::move(analysis.part_top_z);
+  g.links = std::move(analysis.links);
+  g.boundary = std::move(analysis.boundary);
+  g.merges_out = std::move(analysis.merges_out);
+  return g;
+}
+
+// Orientation's second level over every tile's parts: a flip per part, and where each tile's
+// parts start.
+struct PartFlips {
+  std::vector<uint32_t> first_part;  // per tile, and the total
+  std::vector<int8_t> flip;
+};
+
+PartFlips OrientAcrossTiles(const TileIndex& tiles, const std::vector<TileGlobals>& globals) {
+  PartFlips out;
+  out.first_part.assign(globals.size() + 1, 0);
+  for (size_t t = 0; t < globals.size(); ++t) {
+    out.first_part[t + 1] = out.first_part[t] + static_cast<uint32_t>(globals[t].part_top_z.size());
+  }
+  const auto& first_part = out.first_part;
   std::vector<float> top_z;
   top_z.reserve(first_part.back());
   std::vector<PartLink> links;
-  for (size_t t = 0; t < analyses.size(); ++t) {
-    const TileAnalysis& a = analyses[t];
-    top_z.insert(top_z.end(), a.part_top_z.begin(), a.part_top_z.end());
-    for (const simplify_internal::TileLink& l : a.links) {
+  for (size_t t = 0; t < globals.size(); ++t) {
+    const TileGlobals& g = globals[t];
+    top_z.insert(top_z.end(), g.part_top_z.begin(), g.part_top_z.end());
+    for (const simplify_internal::TileLink& l : g.links) {
       if (!l.pending) {
         links.push_back({l.scored.a + first_part[t], l.scored.b + first_part[t], l.scored.bucket,
                          l.scored.relation});
         continue;
       }
-      const LeafPlace b = cloud.Find(l.b);
-      const auto& boundary = analyses[b.tile].boundary;
-      const auto frame = std::lower_bound(boundary.begin(), boundary.end(), l.b,
-                                          [](const simplify_internal::BoundaryFrame& f, NodeKey k) {
-                                            return f.key.MortonBegin() < k.MortonBegin();
-                                          });
+      const uint32_t u = tiles.TileOf(l.b);
+      const auto& boundary = globals[u].boundary;
+      const auto frame = std::partition_point(boundary.begin(), boundary.end(),
+                                              [&](const simplify_internal::BoundaryFrame& f) {
+                                                return f.key.MortonBegin() < l.b.MortonBegin();
+                                              });
       assert(frame != boundary.end() && frame->key == l.b);
       links.push_back(
-          ScoreLink(l.scored.a + first_part[t], l.a, frame->part + first_part[b.tile], frame->end));
+          ScoreLink(l.scored.a + first_part[t], l.a, frame->part + first_part[u], frame->end));
     }
   }
-  const std::vector<int8_t> flip = OrientParts(top_z, links);
-  std::vector<std::vector<int8_t>> signs(analyses.size());
-  for (size_t t = 0; t < analyses.size(); ++t) {
-    const TileAnalysis& a = analyses[t];
-    signs[t].resize(a.sign.size());
-    for (size_t i = 0; i < a.sign.size(); ++i) {
-      signs[t][i] = static_cast<int8_t>(a.sign[i] * flip[first_part[t] + a.part[i]]);
-    }
-  }
-  return signs;
+  out.flip = OrientParts(top_z, links);
+  return out;
 }
 
-// The special leaves merged into each leaf of one tile, as compressed rows in leaf order; members
-// in the global leaf order.
-struct MergeLists {
+// A special leaf merged into a leaf of another tile, as the target's tile sees it.
+struct IncomingMerge {
+  NodeKey target;
+  LeafPlace source;
+  Leaf source_leaf;  // in the source's tile
+};
+
+// Cross-tile merges by target tile; their points counted into the targets' budgets.
+Result<std::vector<std::vector<IncomingMerge>>> SendMerges(const TileKeeper& keeper,
+                                                           const TileIndex& tiles,
+                                                           std::vector<TileGlobals>& globals) {
+  std::vector<std::vector<IncomingMerge>> incoming(globals.size());
+  for (size_t t = 0; t < globals.size(); ++t) {
+    for (const simplify_internal::OutgoingMerge& m : globals[t].merges_out) {
+      incoming[tiles.TileOf(m.target)].push_back(
+          {m.target, {static_cast<uint32_t>(t), m.source}, m.source_leaf});
+    }
+    std::vector<simplify_internal::OutgoingMerge>().swap(globals[t].merges_out);
+  }
+  for (size_t t = 0; t < globals.size(); ++t) {
+    if (incoming[t].empty()) continue;
+    PCM_ASSIGN_OR_RETURN(const auto leaves, keeper.Leaves(t));
+    for (const IncomingMerge& m : incoming[t]) {
+      globals[t].budgets[LeafIndexOf(*leaves, m.target)].available += m.source_leaf.count;
+    }
+  }
+  return incoming;
+}
+
+// The special leaves merged into each leaf of one tile, as compressed rows in leaf order with
+// their points; members in the global leaf order.
+struct MergedPoints {
   std::vector<uint32_t> offsets;
-  std::vector<LeafPlace> members;
-  std::span<const LeafPlace> Of(size_t leaf) const {
+  std::vector<std::vector<Vec3f>> members;  // each member's points
+  std::span<const std::vector<Vec3f>> Of(size_t leaf) const {
     return {members.data() + offsets[leaf], members.data() + offsets[leaf + 1]};
   }
 };
 
-std::vector<MergeLists> BuildMergeLists(const TiledCloud& cloud,
-                                        const std::vector<TileAnalysis>& analyses) {
-  std::vector<std::vector<std::pair<uint32_t, LeafPlace>>> incoming(analyses.size());
-  for (size_t t = 0; t < analyses.size(); ++t) {
-    const auto& summaries = analyses[t].summaries;
-    for (uint32_t i = 0; i < summaries.size(); ++i) {
-      const uint32_t target = summaries[i].merged_into;
-      if (target != kNone && target != kElsewhere) {
-        incoming[t].push_back({target, {uint32_t(t), i}});
-      }
-    }
-    for (const simplify_internal::OutgoingMerge& m : analyses[t].merges_out) {
-      const LeafPlace target = cloud.Find(m.target);
-      incoming[target.tile].push_back({target.leaf, {uint32_t(t), m.source}});
-    }
-  }
-  std::vector<MergeLists> lists(analyses.size());
-  for (size_t t = 0; t < analyses.size(); ++t) {
-    auto& in = incoming[t];
-    std::sort(in.begin(), in.end(), [](const auto& a, const auto& b) {
-      return a.first < b.first || (a.first == b.first && a.second < b.second);
-    });
-    const size_t n = analyses[t].summaries.size();
-    MergeLists& list = lists[t];
-    list.offsets.assign(n + 1, 0);
-    for (const auto& [target, source] : in) ++list.offsets[target + 1];
-    for (size_t i = 0; i < n; ++i) list.offsets[i + 1] += list.offsets[i];
-    for (const auto& [target, source] : in) list.members.push_back(source);
-  }
-  return lists;
-}
-
-void AppendBudgets(const TiledCloud& cloud, size_t t, const TileAnalysis& analysis,
-                   const MergeLists& merges, const KeepCounts& keep,
-                   std::vector<LeafBudget>& budgets) {
-  const auto leaves = cloud[t].tree.leaves();
-  for (size_t i = 0; i < leaves.size(); ++i) {
-    const LeafSummary& s = analysis.summaries[i];
-    if (s.merged_into != kNone) {
-      budgets.push_back(LeafBudget{0, 0, 1});
-      continue;
-    }
-    uint32_t available = leaves[i].count;
-    for (const LeafPlace& m : merges.Of(i)) {
-      available += static_cast<uint32_t>(cloud.PointsOf(m).size());
-    }
-    switch (s.acts_as) {
-      case LeafClass::kCrease:
-        budgets.push_back({keep.crease_minimum, available, keep.feature_weight});
-        break;
-      case LeafClass::kCorner:
-        budgets.push_back({keep.corner_minimum, available, keep.feature_weight});
-        break;
-      default:
-        budgets.push_back({0, available, static_cast<float>(s.flat_weight)});
+Result<MergedPoints> GatherMerges(const TileKeeper& keeper, size_t t, const SortedTile& sorted,
+                                  const LeafResults& results,
+                                  std::span<const IncomingMerge> incoming) {
+  struct Member {
+    uint32_t target;
+    LeafPlace source;
+    Leaf leaf;
+  };
+  std::vector<Member> members;
+  for (uint32_t i = 0; i < results.summaries.size(); ++i) {
+    const uint32_t target = results.summaries[i].merged_into;
+    if (target != kNone && target != kElsewhere) {
+      members.push_back({target, {static_cast<uint32_t>(t), i}, sorted.leaves[i]});
     }
   }
-}
-
-// The flat grid's density for each leaf of a tile: its budget weight when on the grid, else 0.
-std::vector<uint8_t> FlatGridDensity(const TileAnalysis& analysis) {
-  std::vector<uint8_t> density(analysis.summaries.size(), 0);
-  for (size_t i = 0; i < density.size(); ++i) {
-    const LeafSummary& s = analysis.summaries[i];
-    if (OnFlatGrid(s)) density[i] = s.flat_weight;
+  for (const IncomingMerge& m : incoming) {
+    members.push_back({LeafIndexOf(sorted.leaves, m.target), m.source, m.source_leaf});
   }
-  return density;
+  std::sort(members.begin(), members.end(), [](const Member& a, const Member& b) {
+    return a.target < b.target || (a.target == b.target && a.source < b.source);
+  });
+  MergedPoints out;
+  out.offsets.assign(results.summaries.size() + 1, 0);
+  for (const Member& m : members) ++out.offsets[m.target + 1];
+  for (size_t i = 0; i < results.summaries.size(); ++i) out.offsets[i + 1] += out.offsets[i];
+  for (const Member& m : members) {
+    if (m.source.tile == t) {
+      const auto p = sorted.points.positions().subspan(m.leaf.begin, m.leaf.count);
+      out.members.emplace_back(p.begin(), p.end());
+    } else {
+      PCM_ASSIGN_OR_RETURN(std::vector<Vec3f> p,
+                           keeper.PointsOf(m.source.tile, std::span(&m.leaf, 1)));
+      out.members.push_back(std::move(p));
+    }
+  }
+  return out;
 }
 
 // Where each leaf's points start in the sorted grid selection; entry n is its size.
@@ -351,27 +392,27 @@ std::vector<uint32_t> GridRanges(std::span<const Leaf> leaves, std::span<const u
 
 // What the selection of one tile reads.
 struct SelectionInputs {
-  const TiledCloud& cloud;
-  size_t tile;
-  const TileAnalysis& analysis;
-  const MergeLists& merges;
+  const SortedTile& sorted;
+  NodeKey key;
+  uint64_t first_point;
+  const LeafResults& results;
+  const MergedPoints& merges;
   std::span<const int8_t> signs;
   std::span<const uint32_t> budget_keep;  // the tile's leaves' share of the budget
   std::span<const uint8_t> density;
 };
 
 PointBatch SelectTilePoints(const SelectionInputs& in, const FlatGridPlan& grid_plan) {
-  const SortedTile& tile = in.cloud[in.tile];
-  const auto leaves = tile.tree.leaves();
-  const std::vector<uint32_t> chosen = grid_plan.SelectIn(
-      GridTile{tile.points.positions(), leaves, in.density, tile.key, tile.first_point});
+  const auto leaves = std::span<const Leaf>(in.sorted.leaves);
+  const auto positions = in.sorted.points.positions();
+  const std::vector<uint32_t> chosen =
+      grid_plan.SelectIn(GridTile{positions, leaves, in.density, in.key, in.first_point});
   const std::vector<uint32_t> grid_begin = GridRanges(leaves, chosen);
   std::vector<uint64_t> offsets(leaves.size() + 1, 0);
   for (size_t i = 0; i < leaves.size(); ++i) {
     const uint32_t keep = in.density[i] ? grid_begin[i + 1] - grid_begin[i] : in.budget_keep[i];
     offsets[i + 1] = offsets[i] + keep;
   }
-  const auto positions = tile.points.positions();
   PointBatch out(Attributes{.normals = true, .features = true});
   out.Resize(offsets.back());
   tbb::parallel_for(tbb::blocked_range<size_t>(0, leaves.size(), 256), [&](const auto& range) {
@@ -380,9 +421,9 @@ PointBatch SelectTilePoints(const SelectionInputs& in, const FlatGridPlan& grid_
     for (size_t i = range.begin(); i != range.end(); ++i) {
       const uint32_t keep = static_cast<uint32_t>(offsets[i + 1] - offsets[i]);
       if (keep == 0) continue;
-      const LeafSummary& s = in.analysis.summaries[i];
+      const LeafSummary& s = in.results.summaries[i];
       if (in.density[i]) {
-        const Vec3f normal = in.analysis.normals[i] * in.signs[i];
+        const Vec3f normal = in.results.normals[i] * in.signs[i];
         for (uint32_t k = 0; k < keep; ++k) {
           const size_t at = offsets[i] + k;
           out.positions()[at] = positions[chosen[grid_begin[i] + k]];
@@ -395,14 +436,13 @@ PointBatch SelectTilePoints(const SelectionInputs& in, const FlatGridPlan& grid_
       std::span<const Vec3f> points = positions.subspan(leaves[i].begin, leaves[i].count);
       if (!in.merges.Of(i).empty()) {
         gathered.assign(points.begin(), points.end());
-        for (const LeafPlace& m : in.merges.Of(i)) {
-          const auto extra = in.cloud.PointsOf(m);
+        for (const std::vector<Vec3f>& extra : in.merges.Of(i)) {
           gathered.insert(gathered.end(), extra.begin(), extra.end());
         }
         points = gathered;
       }
       picked.Clear();
-      SelectLeafPoints(points, in.analysis.geometries[s.geometry], keep, in.signs[i], picked);
+      SelectLeafPoints(points, in.results.geometries[s.geometry], keep, in.signs[i], picked);
       for (size_t k = 0; k < picked.size(); ++k) {
         const size_t at = offsets[i] + k;
         out.positions()[at] = picked.positions()[k];
@@ -432,9 +472,9 @@ uint64_t RequestedPoints(const SimplifyOptions& options, uint64_t input, Simplif
   return wanted;
 }
 
-void CountLeafStats(const TileAnalysis& analysis, SimplifyStats& stats) {
-  stats.leaves += analysis.summaries.size();
-  for (const LeafSummary& s : analysis.summaries) {
+void CountLeafStats(std::span<const LeafSummary> summaries, SimplifyStats& stats) {
+  stats.leaves += summaries.size();
+  for (const LeafSummary& s : summaries) {
     ++stats.leaves_by_class[static_cast<int>(s.leaf_class)];
     ++stats.leaves_by_rule[static_cast<int>(s.rule)];
     if (s.leaf_class == LeafClass::kSpecial) ++stats.special_acting_as[static_cast<int>(s.acts_as)];
@@ -470,14 +510,27 @@ Status CheckTiles(const SimplifyTiles& tiles, uint64_t least) {
   return Status::Ok();
 }
 
-// Runs body(t) for every tile in parallel; the first error in tile order.
+// Runs body(t) for every tile, at most `in_flight` at once, each tile's inner loops isolated so
+// that a thread waiting in them never starts another tile; the first error in tile order.
 template <typename Body>
-Status ForEachTile(size_t tiles, Body body) {
+Status ForEachTile(size_t tiles, size_t in_flight, const JobContext& context, Body body) {
   std::vector<Status> statuses(tiles);
-  tbb::parallel_for(size_t{0}, tiles, [&](size_t t) { statuses[t] = body(t); });
+  std::atomic<size_t> next{0};
+  std::atomic<bool> failed{false};
+  auto worker = [&] {
+    for (size_t t; (t = next.fetch_add(1)) < tiles;) {
+      if (failed.load() || context.IsCancelled()) return;
+      tbb::this_task_arena::isolate([&] { statuses[t] = body(t); });
+      if (!statuses[t].ok()) failed.store(true);
+    }
+  };
+  tbb::task_group group;
+  for (size_t w = 0; w < std::min(tiles, in_flight); ++w) group.run(worker);
+  group.wait();
   for (Status& s : statuses) {
     if (!s.ok()) return s;
   }
+  if (context.IsCancelled()) return CancelledError("simplify cancelled");
   return Status::Ok();
 }
 
@@ -528,8 +581,10 @@ LeafClasses ClassifyLeaves(const PointBatch& cloud, const Octree& octree,
 }
 
 Result<SimplifyStats> SimplifyTiled(SimplifyTiles& tiles, const SimplifyOptions& options,
-                                    const SimplifiedTile& output, const JobContext& context) {
+                                    const SimplifiedTile& output, const JobContext& context,
+                                    const TiledRunOptions& run) {
   PCM_RETURN_IF_ERROR(ValidateSimplifyOptions(options));
+  if (run.max_in_flight == 0) return InvalidArgumentError("max tiles in flight must be at least 1");
   const size_t n = tiles.tiles();
   uint64_t input = 0;
   for (size_t t = 0; t < n; ++t) input += tiles.points(t);
@@ -542,12 +597,21 @@ Result<SimplifyStats> SimplifyTiled(SimplifyTiles& tiles, const SimplifyOptions&
                              ? static_cast<double>(*options.target_points) / double(input)
                              : options.rate;
   stats.requested_points = RequestedPoints(options, input, stats);
+  std::vector<NodeKey> keys(n);
+  std::vector<uint64_t> first_point(n + 1, 0);
+  for (size_t t = 0; t < n; ++t) {
+    keys[t] = tiles.key(t);
+    first_point[t + 1] = first_point[t] + tiles.points(t);
+  }
+  const TileIndex index(std::move(keys));
+  TileKeeper keeper(run.scratch, n);
+  const Cube root = tiles.root();
 
   // Pass 1: each tile's subtree, its points in leaf order.
   auto start = Clock::now();
+  std::atomic<uint64_t> built{0};
   context.Report(Phase::kBuild, 0, input);
-  std::vector<SortedTile> sorted(n);
-  PCM_RETURN_IF_ERROR(ForEachTile(n, [&](size_t t) -> Status {
+  PCM_RETURN_IF_ERROR(ForEachTile(n, run.max_in_flight, context, [&](size_t t) -> Status {
     PCM_ASSIGN_OR_RETURN(PointBatch points, tiles.Read(t));
     if (points.size() != tiles.points(t)) {
       return DataLossError("tile " + std::to_string(t) + " read " + std::to_string(points.size()) +
@@ -556,77 +620,116 @@ Result<SimplifyStats> SimplifyTiled(SimplifyTiles& tiles, const SimplifyOptions&
     if (points.size() >= std::numeric_limits<uint32_t>::max()) {
       return ResourceExhaustedError("a single tile holds at most 2^32 - 1 points");
     }
-    sorted[t].key = tiles.key(t);
-    sorted[t].tree = Octree::BuildSubtree(points, tiles.root(), sorted[t].key, options.octree);
-    sorted[t].points = std::move(points);
-    return Status::Ok();
+    const Octree tree = Octree::BuildSubtree(points, root, index[t], options.octree);
+    built += points.size();
+    const auto leaves = tree.leaves();
+    return keeper.PutSorted(t, SortedTile{std::move(points), {leaves.begin(), leaves.end()}});
   }));
-  for (size_t t = 1; t < n; ++t) {
-    sorted[t].first_point = sorted[t - 1].first_point + sorted[t - 1].points.size();
-  }
-  const TiledCloud cloud(std::move(sorted));
   stats.seconds_build = SecondsSince(start);
-  if (context.IsCancelled()) return CancelledError("simplify cancelled while building the octree");
 
   // Pass 2: classes, special leaves and orientation's first level, tile by tile.
   start = Clock::now();
   context.Report(Phase::kAnalyze, 0, n);
-  std::vector<TileAnalysis> analyses(n);
-  PCM_RETURN_IF_ERROR(ForEachTile(n, [&](size_t t) -> Status {
-    if (context.IsCancelled()) return CancelledError("simplify cancelled while analysing leaves");
-    analyses[t] = AnalyzeTileOf(cloud, t, options);
-    return Status::Ok();
+  std::vector<TileGlobals> globals(n);
+  std::atomic<uint64_t> leaves{0};
+  PCM_RETURN_IF_ERROR(ForEachTile(n, run.max_in_flight, context, [&](size_t t) -> Status {
+    PCM_ASSIGN_OR_RETURN(const auto sorted, keeper.Sorted(t));
+    const auto own_leaves = static_cast<uint32_t>(sorted->leaves.size());
+    TileAnalysis analysis;
+    if (n == 1) {
+      const Octree tree = Octree::FromLeaves(root, sorted->leaves);
+      analysis = AnalyzeTile(TileView{sorted->points, tree, 0, own_leaves, index[t]}, options);
+    } else {
+      PCM_ASSIGN_OR_RETURN(const TileWithHalo halo, GatherHalo(keeper, index, t, *sorted, root));
+      analysis = AnalyzeTile(
+          TileView{halo.points, halo.tree, halo.own_begin, halo.own_end, index[t]}, options);
+    }
+    leaves += own_leaves;
+    globals[t] = GlobalsOf(analysis, *sorted, options.keep);
+    return keeper.PutResults(t,
+                             LeafResults{std::move(analysis.summaries), std::move(analysis.normals),
+                                         std::move(analysis.sign), std::move(analysis.part),
+                                         std::move(analysis.geometries)});
   }));
-  const std::vector<std::vector<int8_t>> signs = OrientAcrossTiles(cloud, analyses);
+  const PartFlips flips = OrientAcrossTiles(index, globals);
+  for (TileGlobals& g : globals) {
+    std::vector<simplify_internal::TileLink>().swap(g.links);
+    std::vector<simplify_internal::BoundaryFrame>().swap(g.boundary);
+    std::vector<float>().swap(g.part_top_z);
+  }
   stats.seconds_analyze = SecondsSince(start);
+  if (context.IsCancelled()) return CancelledError("simplify cancelled while analysing leaves");
 
   // The budget over all leaves; then the flat grid over all tiles.
   start = Clock::now();
   context.Report(Phase::kSelect, 0, stats.requested_points);
-  const std::vector<MergeLists> merges = BuildMergeLists(cloud, analyses);
-  std::vector<LeafBudget> budgets;
+  PCM_ASSIGN_OR_RETURN(const auto incoming, SendMerges(keeper, index, globals));
   std::vector<size_t> first_leaf(n + 1, 0);
-  for (size_t t = 0; t < n; ++t) {
-    AppendBudgets(cloud, t, analyses[t], merges[t], options.keep, budgets);
-    first_leaf[t + 1] = budgets.size();
+  std::vector<uint32_t> keep;
+  {
+    std::vector<LeafBudget> budgets;
+    budgets.reserve(leaves.load());
+    for (size_t t = 0; t < n; ++t) {
+      budgets.insert(budgets.end(), globals[t].budgets.begin(), globals[t].budgets.end());
+      std::vector<LeafBudget>().swap(globals[t].budgets);
+      first_leaf[t + 1] = budgets.size();
+    }
+    keep = AllocateBudget(budgets, stats.requested_points);
   }
-  const std::vector<uint32_t> keep = AllocateBudget(budgets, stats.requested_points);
-  std::vector<LeafBudget>().swap(budgets);
-  std::vector<std::vector<uint8_t>> density(n);
   uint64_t flat_budget = 0;  // flat leaves' points are taken together on a grid
   for (size_t t = 0; t < n; ++t) {
-    density[t] = FlatGridDensity(analyses[t]);
-    for (size_t i = 0; i < density[t].size(); ++i) {
-      if (density[t][i]) flat_budget += keep[first_leaf[t] + i];
+    for (size_t i = 0; i < globals[t].density.size(); ++i) {
+      if (globals[t].density[i]) flat_budget += keep[first_leaf[t] + i];
     }
   }
   auto for_each_grid_tile = [&](const std::function<Status(const GridTile&)>& visit) -> Status {
     for (size_t t = 0; t < n; ++t) {
-      PCM_RETURN_IF_ERROR(visit(GridTile{cloud[t].points.positions(), cloud[t].tree.leaves(),
-                                         density[t], cloud[t].key, cloud[t].first_point}));
+      PCM_ASSIGN_OR_RETURN(const auto sorted, keeper.Sorted(t));
+      PCM_RETURN_IF_ERROR(visit(GridTile{sorted->points.positions(), sorted->leaves,
+                                         globals[t].density, index[t], first_point[t]}));
     }
     return Status::Ok();
   };
   PCM_ASSIGN_OR_RETURN(const FlatGridPlan grid,
-                       FlatGridPlan::Make(tiles.root(), n, flat_budget, for_each_grid_tile));
+                       FlatGridPlan::Make(root, n, flat_budget, for_each_grid_tile));
 
-  // Pass 3: each tile's points, in tile order.
-  std::vector<PointBatch> outputs(n);
-  tbb::parallel_for(size_t{0}, n, [&](size_t t) {
-    const SelectionInputs in{
-        cloud,       t,
-        analyses[t], merges[t],
-        signs[t],    std::span(keep).subspan(first_leaf[t], first_leaf[t + 1] - first_leaf[t]),
-        density[t]};
-    outputs[t] = SelectTilePoints(in, grid);
-  });
+  // Pass 3: each tile's points, emitted in tile order as soon as they are made.
+  TileFlowOptions flow;
+  flow.tiles = n;
+  flow.max_in_flight = run.max_in_flight;
+  const Status selected = RunTileFlow(
+      flow,
+      [&](size_t t) -> Result<PointBatch> {
+        PCM_ASSIGN_OR_RETURN(const auto sorted, keeper.Sorted(t));
+        PCM_ASSIGN_OR_RETURN(const auto results, keeper.Results(t));
+        PCM_ASSIGN_OR_RETURN(const MergedPoints merged,
+                             GatherMerges(keeper, t, *sorted, *results, incoming[t]));
+        std::vector<int8_t> signs(results->sign.size());
+        for (size_t i = 0; i < signs.size(); ++i) {
+          signs[i] = static_cast<int8_t>(results->sign[i] *
+                                         flips.flip[flips.first_part[t] + results->part[i]]);
+        }
+        const SelectionInputs in{
+            *sorted,
+            index[t],
+            first_point[t],
+            *results,
+            merged,
+            signs,
+            std::span(keep).subspan(first_leaf[t], first_leaf[t + 1] - first_leaf[t]),
+            globals[t].density};
+        return SelectTilePoints(in, grid);
+      },
+      [&](size_t t, PointBatch&& points) -> Status {
+        PCM_ASSIGN_OR_RETURN(const auto results, keeper.Results(t));
+        CountLeafStats(results->summaries, stats);
+        stats.output_points += points.size();
+        for (Feature f : points.features()) ++stats.points_by_feature[static_cast<int>(f)];
+        return output(t, std::move(points));
+      },
+      context);
+  PCM_RETURN_IF_ERROR(selected);
   stats.seconds_select = SecondsSince(start);
-  for (size_t t = 0; t < n; ++t) {
-    CountLeafStats(analyses[t], stats);
-    stats.output_points += outputs[t].size();
-    for (Feature f : outputs[t].features()) ++stats.points_by_feature[static_cast<int>(f)];
-    PCM_RETURN_IF_ERROR(output(t, std::move(outputs[t])));
-  }
   stats.achieved_rate = static_cast<double>(stats.output_points) / double(stats.input_points);
   return stats;
 }

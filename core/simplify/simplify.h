@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <functional>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -93,12 +94,35 @@ class SimplifyTiles {
   virtual Result<PointBatch> Read(size_t tile) = 0;
 };
 
-// Receives each tile's share of the result, tile after tile (so leaves in Morton order).
+// Where SimplifyTiled keeps each tile between its passes, so that only the tiles in flight are in
+// memory: named byte blobs per tile (the tiled engine's work directory).
+class TileScratch {
+ public:
+  virtual ~TileScratch() = default;
+  // Replaces blob `name` of `tile`. Errors name the file (RESOURCE_EXHAUSTED for a full disk).
+  virtual Status Write(size_t tile, const char* name, std::span<const uint8_t> bytes) = 0;
+  // Up to `bytes` bytes of the blob from `offset` (fewer at its end; all of it for ~0).
+  virtual Result<std::vector<uint8_t>> Read(size_t tile, const char* name, uint64_t offset,
+                                            uint64_t bytes) const = 0;
+  virtual void Remove(size_t tile, const char* name) = 0;
+};
+
+struct TiledRunOptions {
+  // Tiles held in memory at once by each pass (>= 1): it bounds the memory besides the per-leaf
+  // budget (16 bytes a leaf) and the links between orientation blocks.
+  size_t max_in_flight = 2;
+  // Where tiles wait between passes; null keeps them all in memory.
+  TileScratch* scratch = nullptr;
+};
+
+// Receives each tile's share of the result, tile after tile (so leaves in Morton order), each as
+// soon as it and the tiles before it are made.
 using SimplifiedTile = std::function<Status(size_t tile, PointBatch&& points)>;
 
 // Simplifies a tiled cloud: the same points, byte for byte, as Simplify of the whole cloud, for
 // any tiling. FAILED_PRECONDITION when the tiles break the rule above.
 Result<SimplifyStats> SimplifyTiled(SimplifyTiles& tiles, const SimplifyOptions& options,
-                                    const SimplifiedTile& output, const JobContext& context = {});
+                                    const SimplifiedTile& output, const JobContext& context = {},
+                                    const TiledRunOptions& run = {});
 
 }  // namespace pcm

@@ -202,7 +202,9 @@ TileAnalysis AnalyzeTile(const TileView& view, const SimplifyOptions& options) {
     if (in.Own(s.merged_into)) {
       s.merged_into -= first;
     } else {
-      out.merges_out.push_back({i - first, leaves[s.merged_into].key});
+      Leaf source = leaves[i];
+      source.begin -= leaves[first].begin;  // in the tile's own points
+      out.merges_out.push_back({i - first, source, leaves[s.merged_into].key});
       s.merged_into = kElsewhere;
     }
   }

@@ -40,6 +40,7 @@ struct LeafSummary {
 // A special leaf of the tile merged into a leaf of another tile.
 struct OutgoingMerge {
   uint32_t source = 0;  // the tile's leaf
+  Leaf source_leaf;     // and where its points are in the tile
   NodeKey target;
 };
 

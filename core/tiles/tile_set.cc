@@ -147,7 +147,7 @@ class TileSetBuilder {
     const std::optional<uint64_t> declared = source_.info().point_count;
     Throttle spill_progress(context_, Phase::kSpill, declared.value_or(0));
     // A declared count above the budget goes straight to the spill.
-    if (!declared || *declared <= options_.tile_budget) {
+    if (!declared || *declared <= options_.InMemoryPoints()) {
       PCM_ASSIGN_OR_RETURN(const bool fits, ReadWhileFits(spill_progress));
       if (fits) return InMemory(spill_progress);
     }
@@ -196,7 +196,7 @@ class TileSetBuilder {
     while (true) {
       PCM_ASSIGN_OR_RETURN(PointBatch chunk, Next("reading its input"));
       if (chunk.empty()) return true;
-      if (set_.points_ > options_.tile_budget) {
+      if (set_.points_ > options_.InMemoryPoints()) {
         pending_ = std::move(chunk);
         return false;
       }

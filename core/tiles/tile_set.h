@@ -30,8 +30,12 @@ namespace pcm {
 struct TileSetOptions {
   // The job's own temporary directory; must exist. Receives spill.pts and tile-<index>.pts.
   std::filesystem::path work_dir;
-  // Points a tile may hold (>= 1). A cloud of at most this many points is kept in memory.
+  // Points a tile may hold (>= 1).
   uint64_t tile_budget = 0;
+  // A cloud of at most this many points is kept in memory as one tile; 0: tile_budget. A job that
+  // processes a single tile with all its cores can afford more than a tile among several.
+  uint64_t in_memory_points = 0;
+  uint64_t InMemoryPoints() const { return in_memory_points > 0 ? in_memory_points : tile_budget; }
   // Planes kept from the source besides positions: normals / features when asked here and the
   // source has them (CloudInfo::attributes).
   Attributes attributes;

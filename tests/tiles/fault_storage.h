@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <limits>
 #include <memory>
+#include <mutex>
 #include <span>
 #include <utility>
 #include <vector>
@@ -26,7 +27,9 @@ class FaultyStorage final : public TileStorage {
     read_error_ = std::move(error);
   }
 
+  // Thread-safe: the engine writes tiles from several threads.
   Status Append(const std::filesystem::path& path, std::span<const uint8_t> bytes) override {
+    const std::lock_guard<std::mutex> lock(mutex_);
     ++appends_;
     if (used_ + bytes.size() > capacity_) {
       const auto fits = static_cast<size_t>(capacity_ - used_);
@@ -45,7 +48,10 @@ class FaultyStorage final : public TileStorage {
   }
   Result<std::vector<uint8_t>> ReadRange(const std::filesystem::path& path, uint64_t offset,
                                          size_t bytes) const override {
-    if (range_reads_++ >= good_reads_) return read_error_;
+    {
+      const std::lock_guard<std::mutex> lock(mutex_);
+      if (range_reads_++ >= good_reads_) return read_error_;
+    }
     return local_->ReadRange(path, offset, bytes);
   }
   void Remove(const std::filesystem::path& path) override { local_->Remove(path); }
@@ -55,6 +61,7 @@ class FaultyStorage final : public TileStorage {
   uint64_t range_reads() const { return range_reads_; }
 
  private:
+  mutable std::mutex mutex_;
   std::unique_ptr<TileStorage> local_ = LocalTileStorage();
   uint64_t capacity_;
   uint64_t used_ = 0;

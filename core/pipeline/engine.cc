@@ -1,0 +1,119 @@
+#include "core/pipeline/engine.h"
+
+#include <signal.h>
+#include <stdlib.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cstring>
+#include <string>
+#include <system_error>
+#include <thread>
+#include <utility>
+
+#include "core/base/byte_size.h"
+
+namespace pcm {
+namespace {
+
+constexpr uint64_t kMinimumMemoryLimit = uint64_t{64} << 20;
+// What the process holds besides the job: code, libraries, the reader's and writer's buffers.
+constexpr uint64_t kFixedBytes = uint64_t{48} << 20;
+// Per point of the whole cloud, for as long as the job runs: the budget's 17 bytes a leaf (at
+// about 0.15 leaves a point) and the links between orientation blocks.
+constexpr uint64_t kBytesPerCloudPoint = 4;
+// Per point of a tile in flight: its points in leaf order (12), its halo, the leaves' analysis,
+// the octree's scratch, the output; measured at about 45 on the bundled models, with margin.
+constexpr uint64_t kBytesPerTilePoint = 64;
+// Per point of a cloud simplified whole in memory (measured: 34 at 1 M points, 24 at 10 M).
+constexpr uint64_t kBytesPerWholePoint = 40;
+
+}  // namespace
+
+Status ValidateEngineOptions(const EngineOptions& options) {
+  if (options.memory_limit < kMinimumMemoryLimit) {
+    return InvalidArgumentError("memory limit " + FormatByteSize(options.memory_limit) +
+                                " is below the least a job needs, " +
+                                FormatByteSize(kMinimumMemoryLimit));
+  }
+  return Status::Ok();
+}
+
+MemoryPlan MemoryPlanFor(const EngineOptions& options, uint64_t points, int threads) {
+  MemoryPlan plan;
+  const unsigned cores = threads > 0 ? static_cast<unsigned>(threads)
+                                     : std::max(1u, std::thread::hardware_concurrency());
+  plan.tiles_in_flight = std::max<size_t>(1, cores);
+  plan.distribute_buffer_bytes =
+      static_cast<size_t>(std::clamp<uint64_t>(options.memory_limit / 16, 4 << 20, 64 << 20));
+  const uint64_t held = kFixedBytes + plan.distribute_buffer_bytes + points * kBytesPerCloudPoint;
+  const uint64_t for_tiles =
+      options.memory_limit > held ? options.memory_limit - held : options.memory_limit / 4;
+  // The whole cloud as one tile uses every core within it; else each of `cores` tiles in flight
+  // gets its share.
+  plan.in_memory_points =
+      options.tile_budget > 0 ? options.tile_budget : for_tiles / kBytesPerWholePoint;
+  plan.tile_budget = options.tile_budget > 0
+                         ? options.tile_budget
+                         : for_tiles / (kBytesPerTilePoint * plan.tiles_in_flight);
+  plan.tile_budget = std::max<uint64_t>(plan.tile_budget, 4096);
+  return plan;
+}
+
+uint64_t RefineMemoryFor(uint64_t points) { return kFixedBytes + points * 72; }
+
+std::filesystem::path WorkDirParent(const EngineOptions& options) {
+  if (!options.work_dir.empty()) return options.work_dir;
+  std::error_code ignored;
+  std::filesystem::path temp = std::filesystem::temp_directory_path(ignored);
+  return temp.empty() ? std::filesystem::path("/tmp") : temp;
+}
+
+Result<JobDirectory> JobDirectory::Create(const std::filesystem::path& parent) {
+  std::string pattern = (parent / ("pcm-" + std::to_string(getpid()) + "-XXXXXX")).string();
+  if (mkdtemp(pattern.data()) == nullptr) {
+    const int error = errno;
+    const StatusCode code = error == ENOSPC || error == EDQUOT ? StatusCode::kResourceExhausted
+                                                               : StatusCode::kFailedPrecondition;
+    return Status(code, "work dir: cannot create a job directory in " + parent.string() + ": " +
+                            std::strerror(error));
+  }
+  return JobDirectory(std::filesystem::path(pattern));
+}
+
+JobDirectory::JobDirectory(JobDirectory&& other) noexcept : path_(std::exchange(other.path_, {})) {}
+
+JobDirectory& JobDirectory::operator=(JobDirectory&& other) noexcept {
+  if (this != &other) {
+    JobDirectory gone(std::move(*this));
+    path_ = std::exchange(other.path_, {});
+  }
+  return *this;
+}
+
+JobDirectory::~JobDirectory() {
+  if (path_.empty()) return;
+  std::error_code ignored;
+  std::filesystem::remove_all(path_, ignored);
+}
+
+size_t SweepStaleJobDirectories(const std::filesystem::path& parent) {
+  size_t swept = 0;
+  std::error_code error;
+  for (const auto& entry : std::filesystem::directory_iterator(parent, error)) {
+    const std::string name = entry.path().filename().string();
+    if (name.rfind("pcm-", 0) != 0) continue;
+    const size_t dash = name.find('-', 4);
+    if (dash == std::string::npos || name.size() != dash + 7) continue;
+    char* end = nullptr;
+    const long pid = std::strtol(name.c_str() + 4, &end, 10);
+    if (end != name.c_str() + dash || pid <= 0) continue;
+    if (kill(static_cast<pid_t>(pid), 0) == 0 || errno != ESRCH) continue;  // alive, or not ours
+    std::error_code ignored;
+    if (std::filesystem::remove_all(entry.path(), ignored) > 0) ++swept;
+  }
+  return swept;
+}
+
+}  // namespace pcm

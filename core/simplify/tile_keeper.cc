@@ -1,0 +1,183 @@
+#include "core/simplify/tile_keeper.h"
+
+#include <cstring>
+#include <string>
+#include <type_traits>
+
+namespace pcm::simplify_internal {
+namespace {
+
+constexpr char kSorted[] = "sorted";
+constexpr char kResults[] = "results";
+
+// Arrays of plain values as bytes: each a 64-bit count, then its elements. Plain: fixed-size
+// values without pointers (Eigen's fixed-size vectors are, though not trivially copyable by the
+// standard's trait), which trivially destructible stands for here.
+template <typename T>
+constexpr bool kPlain = std::is_trivially_destructible_v<T> && !std::is_pointer_v<T>;
+
+class BlobWriter {
+ public:
+  template <typename T>
+  void Array(std::span<const T> values) {
+    static_assert(kPlain<T>);
+    const uint64_t n = values.size();
+    Append(&n, sizeof n);
+    Append(values.data(), values.size_bytes());
+  }
+  std::vector<uint8_t>& bytes() { return bytes_; }
+
+ private:
+  void Append(const void* data, size_t size) {
+    const size_t at = bytes_.size();
+    bytes_.resize(at + size);
+    if (size > 0) std::memcpy(bytes_.data() + at, data, size);
+  }
+  std::vector<uint8_t> bytes_;
+};
+
+class BlobReader {
+ public:
+  BlobReader(std::span<const uint8_t> bytes, size_t tile, const char* name)
+      : bytes_(bytes), tile_(tile), name_(name) {}
+  template <typename T>
+  Result<std::vector<T>> Array() {
+    uint64_t n = 0;
+    if (bytes_.size() - at_ < sizeof n) return Truncated();
+    std::memcpy(&n, bytes_.data() + at_, sizeof n);
+    at_ += sizeof n;
+    if (n > (bytes_.size() - at_) / sizeof(T)) return Truncated();
+    static_assert(kPlain<T>);
+    std::vector<T> values(n);
+    if (n > 0) std::memcpy(static_cast<void*>(values.data()), bytes_.data() + at_, n * sizeof(T));
+    at_ += n * sizeof(T);
+    return values;
+  }
+
+ private:
+  Status Truncated() const {
+    return DataLossError("tile " + std::to_string(tile_) + "'s " + name_ +
+                         " blob is shorter than it was written");
+  }
+  std::span<const uint8_t> bytes_;
+  size_t at_ = 0;
+  size_t tile_;
+  const char* name_;
+};
+
+}  // namespace
+
+TileKeeper::TileKeeper(TileScratch* scratch, size_t tiles)
+    : scratch_(scratch), leaf_counts_(tiles, 0), sorted_(tiles), results_(tiles) {}
+
+TileKeeper::~TileKeeper() {
+  if (scratch_ == nullptr) return;
+  for (size_t t = 0; t < leaf_counts_.size(); ++t) Drop(t);
+}
+
+Status TileKeeper::PutSorted(size_t tile, SortedTile sorted) {
+  leaf_counts_[tile] = sorted.leaves.size();
+  if (scratch_ == nullptr) {
+    sorted_[tile] = std::make_shared<const SortedTile>(std::move(sorted));
+    return Status::Ok();
+  }
+  BlobWriter blob;
+  blob.Array(std::span<const Leaf>(sorted.leaves));
+  blob.Array(std::span<const Vec3f>(sorted.points.positions()));
+  return scratch_->Write(tile, kSorted, blob.bytes());
+}
+
+Result<std::shared_ptr<const SortedTile>> TileKeeper::Sorted(size_t tile) const {
+  if (scratch_ == nullptr) return sorted_[tile];
+  PCM_ASSIGN_OR_RETURN(const std::vector<uint8_t> bytes, scratch_->Read(tile, kSorted, 0, ~0ull));
+  BlobReader blob(bytes, tile, kSorted);
+  auto sorted = std::make_shared<SortedTile>();
+  PCM_ASSIGN_OR_RETURN(sorted->leaves, blob.Array<Leaf>());
+  PCM_ASSIGN_OR_RETURN(std::vector<Vec3f> positions, blob.Array<Vec3f>());
+  sorted->points.Resize(positions.size());
+  std::copy(positions.begin(), positions.end(), sorted->points.positions().begin());
+  return std::shared_ptr<const SortedTile>(std::move(sorted));
+}
+
+Result<std::shared_ptr<const std::vector<Leaf>>> TileKeeper::Leaves(size_t tile) const {
+  if (scratch_ == nullptr) {
+    const auto& sorted = sorted_[tile];
+    return std::shared_ptr<const std::vector<Leaf>>(sorted, &sorted->leaves);
+  }
+  const uint64_t bytes = sizeof(uint64_t) + leaf_counts_[tile] * sizeof(Leaf);
+  PCM_ASSIGN_OR_RETURN(const std::vector<uint8_t> blob_bytes,
+                       scratch_->Read(tile, kSorted, 0, bytes));
+  BlobReader blob(blob_bytes, tile, kSorted);
+  PCM_ASSIGN_OR_RETURN(std::vector<Leaf> leaves, blob.Array<Leaf>());
+  return std::make_shared<const std::vector<Leaf>>(std::move(leaves));
+}
+
+Result<std::vector<Vec3f>> TileKeeper::PointsOf(size_t tile, std::span<const Leaf> leaves) const {
+  std::vector<Vec3f> points;
+  if (scratch_ == nullptr) {
+    const auto positions = sorted_[tile]->points.positions();
+    for (const Leaf& leaf : leaves) {
+      points.insert(points.end(), positions.begin() + leaf.begin,
+                    positions.begin() + leaf.begin + leaf.count);
+    }
+    return points;
+  }
+  // Points start after the leaves' array and the points' count.
+  const uint64_t first = 2 * sizeof(uint64_t) + leaf_counts_[tile] * sizeof(Leaf);
+  for (size_t i = 0; i < leaves.size();) {
+    size_t j = i + 1;  // leaves whose points follow one another: one read
+    while (j < leaves.size() && leaves[j].begin == leaves[j - 1].begin + leaves[j - 1].count) ++j;
+    const uint64_t begin = leaves[i].begin;
+    const uint64_t count = leaves[j - 1].begin + leaves[j - 1].count - begin;
+    PCM_ASSIGN_OR_RETURN(
+        const std::vector<uint8_t> bytes,
+        scratch_->Read(tile, kSorted, first + begin * sizeof(Vec3f), count * sizeof(Vec3f)));
+    if (bytes.size() != count * sizeof(Vec3f)) {
+      return DataLossError("tile " + std::to_string(tile) + "'s points are shorter than written");
+    }
+    const size_t at = points.size();
+    points.resize(at + count);
+    std::memcpy(static_cast<void*>(points.data() + at), bytes.data(), bytes.size());
+    i = j;
+  }
+  return points;
+}
+
+Status TileKeeper::PutResults(size_t tile, LeafResults results) {
+  if (scratch_ == nullptr) {
+    results_[tile] = std::make_shared<const LeafResults>(std::move(results));
+    return Status::Ok();
+  }
+  BlobWriter blob;
+  blob.Array(std::span<const LeafSummary>(results.summaries));
+  blob.Array(std::span<const Vec3f>(results.normals));
+  blob.Array(std::span<const int8_t>(results.sign));
+  blob.Array(std::span<const uint32_t>(results.part));
+  blob.Array(std::span<const LeafGeometry>(results.geometries));
+  return scratch_->Write(tile, kResults, blob.bytes());
+}
+
+Result<std::shared_ptr<const LeafResults>> TileKeeper::Results(size_t tile) const {
+  if (scratch_ == nullptr) return results_[tile];
+  PCM_ASSIGN_OR_RETURN(const std::vector<uint8_t> bytes, scratch_->Read(tile, kResults, 0, ~0ull));
+  BlobReader blob(bytes, tile, kResults);
+  auto results = std::make_shared<LeafResults>();
+  PCM_ASSIGN_OR_RETURN(results->summaries, blob.Array<LeafSummary>());
+  PCM_ASSIGN_OR_RETURN(results->normals, blob.Array<Vec3f>());
+  PCM_ASSIGN_OR_RETURN(results->sign, blob.Array<int8_t>());
+  PCM_ASSIGN_OR_RETURN(results->part, blob.Array<uint32_t>());
+  PCM_ASSIGN_OR_RETURN(results->geometries, blob.Array<LeafGeometry>());
+  return std::shared_ptr<const LeafResults>(std::move(results));
+}
+
+void TileKeeper::Drop(size_t tile) {
+  if (scratch_ == nullptr) {
+    sorted_[tile].reset();
+    results_[tile].reset();
+    return;
+  }
+  scratch_->Remove(tile, kSorted);
+  scratch_->Remove(tile, kResults);
+}
+
+}  // namespace pcm::simplify_internal

@@ -1,0 +1,63 @@
+// Where SimplifyTiled keeps each tile between its passes: in memory for a cloud that fits, or as
+// blobs in a TileScratch (the tiled engine's work directory), so that only the tiles in flight are
+// in memory. Private to core/simplify.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <vector>
+
+#include "core/base/status.h"
+#include "core/geometry/point_batch.h"
+#include "core/octree/octree.h"
+#include "core/simplify/leaf_selection.h"
+#include "core/simplify/simplify.h"
+#include "core/simplify/tile_analysis.h"
+
+namespace pcm::simplify_internal {
+
+// A tile's points in leaf order and its leaves (the global tree's there; begin indexes points).
+struct SortedTile {
+  PointBatch points;  // positions
+  std::vector<Leaf> leaves;
+};
+
+// What the selection pass reads of the analysis, per leaf of the tile.
+struct LeafResults {
+  std::vector<LeafSummary> summaries;
+  std::vector<Vec3f> normals;  // unit, before orientation
+  std::vector<int8_t> sign;    // orientation's first level
+  std::vector<uint32_t> part;  // orientation part, numbered within the tile
+  std::vector<LeafGeometry> geometries;
+};
+
+class TileKeeper {
+ public:
+  // Keeps tiles in memory when `scratch` is null. `scratch` must outlive this.
+  TileKeeper(TileScratch* scratch, size_t tiles);
+  TileKeeper(const TileKeeper&) = delete;
+  TileKeeper& operator=(const TileKeeper&) = delete;
+  ~TileKeeper();
+
+  // Thread-safe for distinct tiles; the getters, for any tiles once put.
+  Status PutSorted(size_t tile, SortedTile sorted);
+  Result<std::shared_ptr<const SortedTile>> Sorted(size_t tile) const;
+  Result<std::shared_ptr<const std::vector<Leaf>>> Leaves(size_t tile) const;
+  // The points of `leaves` (some of the tile's), one after another.
+  Result<std::vector<Vec3f>> PointsOf(size_t tile, std::span<const Leaf> leaves) const;
+
+  Status PutResults(size_t tile, LeafResults results);
+  Result<std::shared_ptr<const LeafResults>> Results(size_t tile) const;
+
+  // Forgets a tile once its output is made.
+  void Drop(size_t tile);
+
+ private:
+  TileScratch* scratch_;
+  std::vector<uint64_t> leaf_counts_;  // per tile, for ranged reads of its points
+  std::vector<std::shared_ptr<const SortedTile>> sorted_;    // in memory
+  std::vector<std::shared_ptr<const LeafResults>> results_;  // in memory
+};
+
+}  // namespace pcm::simplify_internal
