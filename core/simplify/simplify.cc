@@ -167,9 +167,9 @@ Result<TileWithHalo> GatherHalo(const TileKeeper& keeper, const TileIndex& tiles
   std::vector<Part> parts;
   std::vector<std::pair<size_t, size_t>> halo;  // (part, leaf in part)
   for (const uint32_t u : TilesAround(tiles, t)) {
-    PCM_ASSIGN_OR_RETURN(const auto leaves, keeper.Leaves(u));
+    PCM_ASSIGN_OR_RETURN(const auto tree, keeper.Leaves(u));
     Part part;
-    for (const Leaf& leaf : *leaves) {
+    for (const Leaf& leaf : tree->leaves()) {
       if (Touches(leaf.key, own_key)) part.leaves.push_back(leaf);
     }
     PCM_ASSIGN_OR_RETURN(part.points, keeper.PointsOf(u, part.leaves));
@@ -197,7 +197,7 @@ Result<TileWithHalo> GatherHalo(const TileKeeper& keeper, const TileIndex& tiles
   for (const auto& h : halo) total += leaf_of(h).count;
   out.points.Resize(total);
   std::vector<Leaf> leaves;
-  leaves.reserve(own.leaves.size() + halo.size());
+  leaves.reserve(own.leaves().size() + halo.size());
   uint32_t at = 0;
   auto add = [&](const Vec3f* points, const Leaf& leaf) {
     std::copy(points, points + leaf.count, out.points.positions().begin() + at);
@@ -209,7 +209,7 @@ Result<TileWithHalo> GatherHalo(const TileKeeper& keeper, const TileIndex& tiles
   };
   for (size_t h = 0; h < before; ++h) add_halo(halo[h]);
   out.own_begin = static_cast<uint32_t>(leaves.size());
-  for (const Leaf& leaf : own.leaves) add(own.points.positions().data() + leaf.begin, leaf);
+  for (const Leaf& leaf : own.leaves()) add(own.points.positions().data() + leaf.begin, leaf);
   out.own_end = static_cast<uint32_t>(leaves.size());
   for (size_t h = before; h < halo.size(); ++h) add_halo(halo[h]);
   out.tree = Octree::FromLeaves(root, std::move(leaves));
@@ -219,7 +219,8 @@ Result<TileWithHalo> GatherHalo(const TileKeeper& keeper, const TileIndex& tiles
 // What the global steps need of each tile's analysis; the rest waits in the keeper.
 struct TileGlobals {
   std::vector<float> part_top_z;
-  std::vector<simplify_internal::TileLink> links;
+  std::vector<PartLink> links;
+  std::vector<simplify_internal::PendingLink> pending;
   std::vector<simplify_internal::BoundaryFrame> boundary;
   std::vector<simplify_internal::OutgoingMerge> merges_out;
   std::vector<LeafBudget> budgets;  // with the tile's own merges; others' are added later
@@ -241,20 +242,20 @@ LeafBudget BudgetOf(const LeafSummary& s, uint32_t available, const KeepCounts& 
 TileGlobals GlobalsOf(TileAnalysis& analysis, const SortedTile& sorted, const KeepCounts& keep) {
   TileGlobals g;
   const auto& summaries = analysis.summaries;
-  std::vector<uint32_t> available(summaries.size());
-  for (size_t i = 0; i < summaries.size(); ++i) available[i] = sorted.leaves[i].count;
-  for (size_t i = 0; i < summaries.size(); ++i) {
-    const uint32_t target = summaries[i].merged_into;
-    if (target != kNone && target != kElsewhere) available[target] += sorted.leaves[i].count;
-  }
+  const auto leaves = sorted.leaves();
   g.budgets.resize(summaries.size());
   g.density.assign(summaries.size(), 0);
   for (size_t i = 0; i < summaries.size(); ++i) {
-    g.budgets[i] = BudgetOf(summaries[i], available[i], keep);
+    g.budgets[i] = BudgetOf(summaries[i], leaves[i].count, keep);
     if (OnFlatGrid(summaries[i])) g.density[i] = summaries[i].flat_weight;
+  }
+  for (size_t i = 0; i < summaries.size(); ++i) {  // the tile's merged leaves' points
+    const uint32_t target = summaries[i].merged_into;
+    if (target != kNone && target != kElsewhere) g.budgets[target].available += leaves[i].count;
   }
   g.part_top_z = std::move(analysis.part_top_z);
   g.links = std::move(analysis.links);
+  g.pending = std::move(analysis.pending);
   g.boundary = std::move(analysis.boundary);
   g.merges_out = std::move(analysis.merges_out);
   return g;
@@ -277,24 +278,25 @@ PartFlips OrientAcrossTiles(const TileIndex& tiles, const std::vector<TileGlobal
   std::vector<float> top_z;
   top_z.reserve(first_part.back());
   std::vector<PartLink> links;
+  links.reserve(globals.size() == 1 ? globals[0].links.size() : 0);
   for (size_t t = 0; t < globals.size(); ++t) {
     const TileGlobals& g = globals[t];
     top_z.insert(top_z.end(), g.part_top_z.begin(), g.part_top_z.end());
-    for (const simplify_internal::TileLink& l : g.links) {
-      if (!l.pending) {
-        links.push_back({l.scored.a + first_part[t], l.scored.b + first_part[t], l.scored.bucket,
-                         l.scored.relation});
+    size_t next_pending = 0;
+    for (const PartLink& l : g.links) {
+      if (l.bucket != simplify_internal::kPending) {
+        links.push_back({l.a + first_part[t], l.b + first_part[t], l.bucket, l.relation});
         continue;
       }
-      const uint32_t u = tiles.TileOf(l.b);
+      const simplify_internal::PendingLink& p = g.pending[next_pending++];
+      const uint32_t u = tiles.TileOf(p.b);
       const auto& boundary = globals[u].boundary;
       const auto frame = std::partition_point(boundary.begin(), boundary.end(),
                                               [&](const simplify_internal::BoundaryFrame& f) {
-                                                return f.key.MortonBegin() < l.b.MortonBegin();
+                                                return f.key.MortonBegin() < p.b.MortonBegin();
                                               });
-      assert(frame != boundary.end() && frame->key == l.b);
-      links.push_back(
-          ScoreLink(l.scored.a + first_part[t], l.a, frame->part + first_part[u], frame->end));
+      assert(frame != boundary.end() && frame->key == p.b);
+      links.push_back(ScoreLink(l.a + first_part[t], p.a, frame->part + first_part[u], frame->end));
     }
   }
   out.flip = OrientParts(top_z, links);
@@ -322,9 +324,9 @@ Result<std::vector<std::vector<IncomingMerge>>> SendMerges(const TileKeeper& kee
   }
   for (size_t t = 0; t < globals.size(); ++t) {
     if (incoming[t].empty()) continue;
-    PCM_ASSIGN_OR_RETURN(const auto leaves, keeper.Leaves(t));
+    PCM_ASSIGN_OR_RETURN(const auto tree, keeper.Leaves(t));
     for (const IncomingMerge& m : incoming[t]) {
-      globals[t].budgets[LeafIndexOf(*leaves, m.target)].available += m.source_leaf.count;
+      globals[t].budgets[LeafIndexOf(tree->leaves(), m.target)].available += m.source_leaf.count;
     }
   }
   return incoming;
@@ -352,11 +354,11 @@ Result<MergedPoints> GatherMerges(const TileKeeper& keeper, size_t t, const Sort
   for (uint32_t i = 0; i < results.summaries.size(); ++i) {
     const uint32_t target = results.summaries[i].merged_into;
     if (target != kNone && target != kElsewhere) {
-      members.push_back({target, {static_cast<uint32_t>(t), i}, sorted.leaves[i]});
+      members.push_back({target, {static_cast<uint32_t>(t), i}, sorted.leaves()[i]});
     }
   }
   for (const IncomingMerge& m : incoming) {
-    members.push_back({LeafIndexOf(sorted.leaves, m.target), m.source, m.source_leaf});
+    members.push_back({LeafIndexOf(sorted.leaves(), m.target), m.source, m.source_leaf});
   }
   std::sort(members.begin(), members.end(), [](const Member& a, const Member& b) {
     return a.target < b.target || (a.target == b.target && a.source < b.source);
@@ -403,7 +405,7 @@ struct SelectionInputs {
 };
 
 PointBatch SelectTilePoints(const SelectionInputs& in, const FlatGridPlan& grid_plan) {
-  const auto leaves = std::span<const Leaf>(in.sorted.leaves);
+  const auto leaves = in.sorted.leaves();
   const auto positions = in.sorted.points.positions();
   const std::vector<uint32_t> chosen =
       grid_plan.SelectIn(GridTile{positions, leaves, in.density, in.key, in.first_point});
@@ -604,8 +606,8 @@ Result<SimplifyStats> SimplifyTiled(SimplifyTiles& tiles, const SimplifyOptions&
     first_point[t + 1] = first_point[t] + tiles.points(t);
   }
   const TileIndex index(std::move(keys));
-  TileKeeper keeper(run.scratch, n);
   const Cube root = tiles.root();
+  TileKeeper keeper(run.scratch, n, root);
 
   // Pass 1: each tile's subtree, its points in leaf order.
   auto start = Clock::now();
@@ -620,10 +622,9 @@ Result<SimplifyStats> SimplifyTiled(SimplifyTiles& tiles, const SimplifyOptions&
     if (points.size() >= std::numeric_limits<uint32_t>::max()) {
       return ResourceExhaustedError("a single tile holds at most 2^32 - 1 points");
     }
-    const Octree tree = Octree::BuildSubtree(points, root, index[t], options.octree);
+    Octree tree = Octree::BuildSubtree(points, root, index[t], options.octree);
     built += points.size();
-    const auto leaves = tree.leaves();
-    return keeper.PutSorted(t, SortedTile{std::move(points), {leaves.begin(), leaves.end()}});
+    return keeper.PutSorted(t, SortedTile{std::move(points), std::move(tree)});
   }));
   stats.seconds_build = SecondsSince(start);
 
@@ -634,11 +635,11 @@ Result<SimplifyStats> SimplifyTiled(SimplifyTiles& tiles, const SimplifyOptions&
   std::atomic<uint64_t> leaves{0};
   PCM_RETURN_IF_ERROR(ForEachTile(n, run.max_in_flight, context, [&](size_t t) -> Status {
     PCM_ASSIGN_OR_RETURN(const auto sorted, keeper.Sorted(t));
-    const auto own_leaves = static_cast<uint32_t>(sorted->leaves.size());
+    const auto own_leaves = static_cast<uint32_t>(sorted->leaves().size());
     TileAnalysis analysis;
     if (n == 1) {
-      const Octree tree = Octree::FromLeaves(root, sorted->leaves);
-      analysis = AnalyzeTile(TileView{sorted->points, tree, 0, own_leaves, index[t]}, options);
+      analysis =
+          AnalyzeTile(TileView{sorted->points, sorted->tree, 0, own_leaves, index[t]}, options);
     } else {
       PCM_ASSIGN_OR_RETURN(const TileWithHalo halo, GatherHalo(keeper, index, t, *sorted, root));
       analysis = AnalyzeTile(
@@ -653,7 +654,8 @@ Result<SimplifyStats> SimplifyTiled(SimplifyTiles& tiles, const SimplifyOptions&
   }));
   const PartFlips flips = OrientAcrossTiles(index, globals);
   for (TileGlobals& g : globals) {
-    std::vector<simplify_internal::TileLink>().swap(g.links);
+    std::vector<PartLink>().swap(g.links);
+    std::vector<simplify_internal::PendingLink>().swap(g.pending);
     std::vector<simplify_internal::BoundaryFrame>().swap(g.boundary);
     std::vector<float>().swap(g.part_top_z);
   }
@@ -668,9 +670,14 @@ Result<SimplifyStats> SimplifyTiled(SimplifyTiles& tiles, const SimplifyOptions&
   std::vector<uint32_t> keep;
   {
     std::vector<LeafBudget> budgets;
-    budgets.reserve(leaves.load());
+    if (n == 1) {
+      budgets = std::move(globals[0].budgets);
+    } else {
+      budgets.reserve(leaves.load());
+    }
     for (size_t t = 0; t < n; ++t) {
-      budgets.insert(budgets.end(), globals[t].budgets.begin(), globals[t].budgets.end());
+      if (n > 1)
+        budgets.insert(budgets.end(), globals[t].budgets.begin(), globals[t].budgets.end());
       std::vector<LeafBudget>().swap(globals[t].budgets);
       first_leaf[t + 1] = budgets.size();
     }
@@ -685,7 +692,7 @@ Result<SimplifyStats> SimplifyTiled(SimplifyTiles& tiles, const SimplifyOptions&
   auto for_each_grid_tile = [&](const std::function<Status(const GridTile&)>& visit) -> Status {
     for (size_t t = 0; t < n; ++t) {
       PCM_ASSIGN_OR_RETURN(const auto sorted, keeper.Sorted(t));
-      PCM_RETURN_IF_ERROR(visit(GridTile{sorted->points.positions(), sorted->leaves,
+      PCM_RETURN_IF_ERROR(visit(GridTile{sorted->points.positions(), sorted->leaves(),
                                          globals[t].density, index[t], first_point[t]}));
     }
     return Status::Ok();

@@ -195,7 +195,12 @@ TileAnalysis AnalyzeTile(const TileView& view, const SimplifyOptions& options) {
 
   TileAnalysis out;
   const uint32_t first = view.own_begin;
-  out.summaries.assign(table.summaries.begin() + first, table.summaries.begin() + view.own_end);
+  const bool whole = first == 0 && view.own_end == leaves.size();  // no halo: move, not copy
+  if (whole) {
+    out.summaries = std::move(table.summaries);
+  } else {
+    out.summaries.assign(table.summaries.begin() + first, table.summaries.begin() + view.own_end);
+  }
   for (uint32_t i = first; i < view.own_end; ++i) {
     LeafSummary& s = out.summaries[i - first];
     if (s.merged_into == kNone) continue;
@@ -208,30 +213,31 @@ TileAnalysis AnalyzeTile(const TileView& view, const SimplifyOptions& options) {
       s.merged_into = kElsewhere;
     }
   }
-  out.normals.assign(table.normals.begin() + first, table.normals.begin() + view.own_end);
   out.geometries = std::move(table.geometries);
   for (uint32_t seed : orientation.part_seed) out.part_top_z.push_back(table.top_z[seed]);
   out.links.reserve(orientation.links.size());
   for (const BlockLink& l : orientation.links) {
-    TileLink link;
     const uint32_t a_part = orientation.part[l.a - first];
     if (in.Own(l.b)) {
-      link.scored = ScoreLink(a_part, EndOf(table, orientation, l.a), orientation.part[l.b - first],
-                              EndOf(table, orientation, l.b));
+      out.links.push_back(ScoreLink(a_part, EndOf(table, orientation, l.a),
+                                    orientation.part[l.b - first], EndOf(table, orientation, l.b)));
     } else {
-      link.pending = true;
-      link.scored.a = a_part;
-      link.a = EndOf(table, orientation, l.a);
-      link.b = leaves[l.b].key;
+      out.links.push_back(PartLink{a_part, 0, kPending, 1});
+      out.pending.push_back({EndOf(table, orientation, l.a), leaves[l.b].key});
     }
-    out.links.push_back(link);
   }
+  std::vector<BlockLink>().swap(orientation.links);
   std::vector<uint32_t> beside;
   for (const Scratch& s : scratches) beside.insert(beside.end(), s.beside.begin(), s.beside.end());
   std::sort(beside.begin(), beside.end());
   for (uint32_t i : beside) {
     out.boundary.push_back(
         {leaves[i].key, EndOf(table, orientation, i), orientation.part[i - first]});
+  }
+  if (whole) {
+    out.normals = std::move(table.normals);
+  } else {
+    out.normals.assign(table.normals.begin() + first, table.normals.begin() + view.own_end);
   }
   out.sign = std::move(orientation.sign);
   out.part = std::move(orientation.part);

@@ -44,14 +44,13 @@ struct OutgoingMerge {
   NodeKey target;
 };
 
-// A link of orientation leaving its block, in the order the blocks found them: scored when both
-// leaves are the tile's, else waiting for the other tile's frame of `b`.
-struct TileLink {
-  PartLink scored;  // parts numbered within the tile; b's part unknown when pending
-  bool pending = false;
-  LinkEnd a;  // when pending
-  NodeKey b;  // when pending
+// A link of orientation leaving its block whose far leaf `b` is another tile's: scored once
+// that tile's frame of b is known (TileAnalysis::links holds its place, with bucket kPending).
+struct PendingLink {
+  LinkEnd a;
+  NodeKey b;
 };
+inline constexpr int8_t kPending = -1;
 
 // A leaf of the tile beside another tile's: what that tile's links to it need.
 struct BoundaryFrame {
@@ -69,7 +68,11 @@ struct TileAnalysis {
   // Frames of the leaves simplified as crease or corner, in leaf order (LeafSummary::geometry).
   std::vector<LeafGeometry> geometries;
   std::vector<float> part_top_z;  // per part: its seed's top z
-  std::vector<TileLink> links;
+  // The links leaving blocks, in the order the blocks found them: scored, with parts numbered
+  // within the tile; those to other tiles' leaves have bucket kPending, b unknown, and are
+  // `pending` in order.
+  std::vector<PartLink> links;
+  std::vector<PendingLink> pending;
   std::vector<BoundaryFrame> boundary;  // in Morton order
   std::vector<OutgoingMerge> merges_out;
 };

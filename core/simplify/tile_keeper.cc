@@ -67,8 +67,8 @@ class BlobReader {
 
 }  // namespace
 
-TileKeeper::TileKeeper(TileScratch* scratch, size_t tiles)
-    : scratch_(scratch), leaf_counts_(tiles, 0), sorted_(tiles), results_(tiles) {}
+TileKeeper::TileKeeper(TileScratch* scratch, size_t tiles, const Cube& root)
+    : scratch_(scratch), root_(root), leaf_counts_(tiles, 0), sorted_(tiles), results_(tiles) {}
 
 TileKeeper::~TileKeeper() {
   if (scratch_ == nullptr) return;
@@ -76,13 +76,13 @@ TileKeeper::~TileKeeper() {
 }
 
 Status TileKeeper::PutSorted(size_t tile, SortedTile sorted) {
-  leaf_counts_[tile] = sorted.leaves.size();
+  leaf_counts_[tile] = sorted.leaves().size();
   if (scratch_ == nullptr) {
     sorted_[tile] = std::make_shared<const SortedTile>(std::move(sorted));
     return Status::Ok();
   }
   BlobWriter blob;
-  blob.Array(std::span<const Leaf>(sorted.leaves));
+  blob.Array(sorted.leaves());
   blob.Array(std::span<const Vec3f>(sorted.points.positions()));
   return scratch_->Write(tile, kSorted, blob.bytes());
 }
@@ -92,24 +92,25 @@ Result<std::shared_ptr<const SortedTile>> TileKeeper::Sorted(size_t tile) const 
   PCM_ASSIGN_OR_RETURN(const std::vector<uint8_t> bytes, scratch_->Read(tile, kSorted, 0, ~0ull));
   BlobReader blob(bytes, tile, kSorted);
   auto sorted = std::make_shared<SortedTile>();
-  PCM_ASSIGN_OR_RETURN(sorted->leaves, blob.Array<Leaf>());
+  PCM_ASSIGN_OR_RETURN(std::vector<Leaf> leaves, blob.Array<Leaf>());
+  sorted->tree = Octree::FromLeaves(root_, std::move(leaves));
   PCM_ASSIGN_OR_RETURN(std::vector<Vec3f> positions, blob.Array<Vec3f>());
   sorted->points.Resize(positions.size());
   std::copy(positions.begin(), positions.end(), sorted->points.positions().begin());
   return std::shared_ptr<const SortedTile>(std::move(sorted));
 }
 
-Result<std::shared_ptr<const std::vector<Leaf>>> TileKeeper::Leaves(size_t tile) const {
+Result<std::shared_ptr<const Octree>> TileKeeper::Leaves(size_t tile) const {
   if (scratch_ == nullptr) {
     const auto& sorted = sorted_[tile];
-    return std::shared_ptr<const std::vector<Leaf>>(sorted, &sorted->leaves);
+    return std::shared_ptr<const Octree>(sorted, &sorted->tree);
   }
   const uint64_t bytes = sizeof(uint64_t) + leaf_counts_[tile] * sizeof(Leaf);
   PCM_ASSIGN_OR_RETURN(const std::vector<uint8_t> blob_bytes,
                        scratch_->Read(tile, kSorted, 0, bytes));
   BlobReader blob(blob_bytes, tile, kSorted);
   PCM_ASSIGN_OR_RETURN(std::vector<Leaf> leaves, blob.Array<Leaf>());
-  return std::make_shared<const std::vector<Leaf>>(std::move(leaves));
+  return std::make_shared<const Octree>(Octree::FromLeaves(root_, std::move(leaves)));
 }
 
 Result<std::vector<Vec3f>> TileKeeper::PointsOf(size_t tile, std::span<const Leaf> leaves) const {

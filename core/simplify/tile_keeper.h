@@ -17,10 +17,11 @@
 
 namespace pcm::simplify_internal {
 
-// A tile's points in leaf order and its leaves (the global tree's there; begin indexes points).
+// A tile's points in leaf order and its subtree (the global tree's leaves there).
 struct SortedTile {
   PointBatch points;  // positions
-  std::vector<Leaf> leaves;
+  Octree tree;
+  std::span<const Leaf> leaves() const { return tree.leaves(); }
 };
 
 // What the selection pass reads of the analysis, per leaf of the tile.
@@ -34,8 +35,9 @@ struct LeafResults {
 
 class TileKeeper {
  public:
-  // Keeps tiles in memory when `scratch` is null. `scratch` must outlive this.
-  TileKeeper(TileScratch* scratch, size_t tiles);
+  // Keeps tiles in memory when `scratch` is null. `scratch` must outlive this. `root`: the
+  // global octree's, which the tiles' subtrees read back from the scratch are over.
+  TileKeeper(TileScratch* scratch, size_t tiles, const Cube& root);
   TileKeeper(const TileKeeper&) = delete;
   TileKeeper& operator=(const TileKeeper&) = delete;
   ~TileKeeper();
@@ -43,7 +45,8 @@ class TileKeeper {
   // Thread-safe for distinct tiles; the getters, for any tiles once put.
   Status PutSorted(size_t tile, SortedTile sorted);
   Result<std::shared_ptr<const SortedTile>> Sorted(size_t tile) const;
-  Result<std::shared_ptr<const std::vector<Leaf>>> Leaves(size_t tile) const;
+  // The tile's subtree alone (its leaves), without its points.
+  Result<std::shared_ptr<const Octree>> Leaves(size_t tile) const;
   // The points of `leaves` (some of the tile's), one after another.
   Result<std::vector<Vec3f>> PointsOf(size_t tile, std::span<const Leaf> leaves) const;
 
@@ -55,6 +58,7 @@ class TileKeeper {
 
  private:
   TileScratch* scratch_;
+  Cube root_;
   std::vector<uint64_t> leaf_counts_;  // per tile, for ranged reads of its points
   std::vector<std::shared_ptr<const SortedTile>> sorted_;    // in memory
   std::vector<std::shared_ptr<const LeafResults>> results_;  // in memory

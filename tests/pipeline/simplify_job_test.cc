@@ -99,7 +99,8 @@ TEST_F(SimplifyJobTest, BadOptionsAreRefusedBeforeReading) {
 }
 
 // Simplifies <dir>/<name>.ply into <dir>/<name>-out.ply and reads that back with its origin.
-PointBatch SimplifyFile(const testing::ScratchDir& dir, const std::string& name, Vec3d& origin) {
+PointBatch SimplifyFile(const testing::ScratchDir& dir, const std::string& name, Vec3d& origin,
+                        const EngineOptions& engine = {}) {
   auto source = OpenPointFile(dir.File(name + ".ply"));
   EXPECT_TRUE(source.ok()) << source.status().ToString();
   const std::string output = dir.File(name + "-out.ply");
@@ -108,7 +109,7 @@ PointBatch SimplifyFile(const testing::ScratchDir& dir, const std::string& name,
         output,
         PlyWriteOptions{{.normals = true, .features = true}, header.comments, header.origin});
   };
-  EXPECT_TRUE(RunSimplifyJob(**source, sink, SimplifyOptions{.rate = 0.1}).ok());
+  EXPECT_TRUE(RunSimplifyJob(**source, sink, SimplifyOptions{.rate = 0.1}, {}, engine).ok());
   auto read = ReadPointFile(output, {}, &origin);
   EXPECT_TRUE(read.ok()) << read.status().ToString();
   return read.ok() ? std::move(*read) : PointBatch();
@@ -138,6 +139,18 @@ TEST(SimplifyJobGeoreferencedTest, MovedModelGivesTheMovedResult) {
     ASSERT_LT((here.positions()[i] - there.positions()[i]).cwiseAbs().maxCoeff(), 1e-8f) << i;
     ASSERT_EQ(here.normals()[i], there.normals()[i]) << "point " << i;
     ASSERT_EQ(here.features()[i], there.features()[i]) << "point " << i;
+  }
+  // Through tiles on disk (the origin travels with the tile set): the same doubles.
+  EngineOptions tiled;
+  tiled.tile_budget = 4096;
+  tiled.work_dir = dir.path();
+  Vec3d tiled_origin;
+  const PointBatch there_tiled = SimplifyFile(dir, "there", tiled_origin, tiled);
+  EXPECT_EQ(tiled_origin, shift);
+  ASSERT_EQ(there_tiled.size(), there.size());
+  for (size_t i = 0; i < there.size(); ++i) {
+    ASSERT_EQ(there_tiled.positions()[i], there.positions()[i]) << i;
+    ASSERT_EQ(there_tiled.normals()[i], there.normals()[i]) << i;
   }
 }
 

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <map>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -46,7 +47,12 @@ class TiledJobTest : public ::testing::Test {
 
   static Result<SimplifyJobSummary> Run(const std::string& output, const EngineOptions& engine,
                                         const JobContext& context = {}) {
-    auto source = OpenPointFile(input_, ReadOptions{.read_normals = false});
+    return RunOn(input_, output, engine, context);
+  }
+  static Result<SimplifyJobSummary> RunOn(const std::string& input, const std::string& output,
+                                          const EngineOptions& engine,
+                                          const JobContext& context = {}) {
+    auto source = OpenPointFile(input, ReadOptions{.read_normals = false});
     if (!source.ok()) return source.status();
     SinkFactory sink = [&](const OutputHeader& header) {
       return OpenPlyWriter(
@@ -128,6 +134,43 @@ TEST_F(TiledJobTest, CancellingInAnyPassLeavesNothing) {
     EXPECT_EQ(summary.status().code(), StatusCode::kCancelled) << PhaseName(phase);
     EXPECT_EQ(EntriesIn(work), 0u) << PhaseName(phase);
     EXPECT_FALSE(std::filesystem::exists(output));
+  }
+}
+
+// Clouds that stress the tiling: identical points (one cell holds them all, a tile the plan cannot
+// cut), a plane (zero extent on an axis), heavy duplication, a single point.
+TEST_F(TiledJobTest, DegenerateCloudsGiveTheInMemoryBytesWhenTiled) {
+  const std::filesystem::path work = dir_->File("work-degenerate");
+  std::filesystem::create_directories(work);
+  const auto bunny = testing::SampleModel("bunny.off", 30'000, 5).samples.points;
+  std::map<std::string, PointBatch> clouds;
+  PointBatch& equal = clouds["all equal"];
+  for (int i = 0; i < 20'000; ++i) equal.Append(Vec3f(1.5f, -2, 3));
+  PointBatch& plane = clouds["plane"];
+  for (int i = 0; i < 50'000; ++i)
+    plane.Append(Vec3f(float(i % 250) * 0.01f, float(i / 250) * 0.01f, 7));
+  PointBatch& twice = clouds["duplicates"];
+  for (int k = 0; k < 2; ++k) {
+    for (const Vec3f& p : bunny.positions()) twice.Append(p);
+  }
+  clouds["one point"].Append(Vec3f(4, 5, 6));
+  for (const auto& [name, cloud] : clouds) {
+    const std::string input = dir_->File("degenerate.ply");
+    ASSERT_TRUE(WritePlyFile(input, cloud).ok());
+    const std::string whole = dir_->File("degenerate-whole.ply");
+    const std::string tiled = dir_->File("degenerate-tiled.ply");
+    auto in_memory = RunOn(input, whole, EngineOptions{});
+    ASSERT_TRUE(in_memory.ok()) << name << ": " << in_memory.status().ToString();
+    auto on_disk = RunOn(input, tiled, Tiled(work));
+    ASSERT_TRUE(on_disk.ok()) << name << ": " << on_disk.status().ToString();
+    std::printf("%s: %llu points in %llu tiles -> %llu\n", name.c_str(),
+                static_cast<unsigned long long>(cloud.size()),
+                static_cast<unsigned long long>(on_disk->tiles),
+                static_cast<unsigned long long>(on_disk->stats.output_points));
+    EXPECT_EQ(on_disk->stats.output_points, in_memory->stats.output_points) << name;
+    EXPECT_GE(on_disk->stats.output_points, 1u) << name;
+    EXPECT_EQ(Slurp(tiled), Slurp(whole)) << name;
+    EXPECT_EQ(EntriesIn(work), 0u) << name;
   }
 }
 
