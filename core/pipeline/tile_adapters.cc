@@ -37,6 +37,11 @@ Result<std::vector<uint8_t>> FileScratch::Read(size_t tile, const char* name, ui
   return storage_.ReadRange(path, offset, static_cast<size_t>(bytes));
 }
 
+Status FileScratch::ReadInto(size_t tile, const char* name, uint64_t offset,
+                             std::span<uint8_t> into) const {
+  return storage_.ReadInto(PathOf(tile, name), offset, into);
+}
+
 void FileScratch::Remove(size_t tile, const char* name) {
   const std::filesystem::path path = PathOf(tile, name);
   const std::string file = path.filename().string();

@@ -37,6 +37,8 @@ class FileScratch final : public TileScratch {
   Status Write(size_t tile, const char* name, std::span<const uint8_t> bytes) override;
   Result<std::vector<uint8_t>> Read(size_t tile, const char* name, uint64_t offset,
                                     uint64_t bytes) const override;
+  Status ReadInto(size_t tile, const char* name, uint64_t offset,
+                  std::span<uint8_t> into) const override;
   void Remove(size_t tile, const char* name) override;
 
   // The most the files held at once, in bytes (sizes as written; replaced blobs counted anew).

@@ -689,11 +689,12 @@ Result<SimplifyStats> SimplifyTiled(SimplifyTiles& tiles, const SimplifyOptions&
       if (globals[t].density[i]) flat_budget += keep[first_leaf[t] + i];
     }
   }
+  TileKeeper::Points buffer;  // every pass of the grid's plan reads each tile into it
   auto for_each_grid_tile = [&](const std::function<Status(const GridTile&)>& visit) -> Status {
     for (size_t t = 0; t < n; ++t) {
-      PCM_ASSIGN_OR_RETURN(const auto sorted, keeper.Sorted(t));
-      PCM_RETURN_IF_ERROR(visit(GridTile{sorted->points.positions(), sorted->leaves(),
-                                         globals[t].density, index[t], first_point[t]}));
+      PCM_RETURN_IF_ERROR(keeper.LoadPoints(t, buffer));
+      PCM_RETURN_IF_ERROR(visit(GridTile{buffer.Positions(), buffer.Leaves(), globals[t].density,
+                                         index[t], first_point[t]}));
     }
     return Status::Ok();
   };

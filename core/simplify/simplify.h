@@ -104,6 +104,10 @@ class TileScratch {
   // Up to `bytes` bytes of the blob from `offset` (fewer at its end; all of it for ~0).
   virtual Result<std::vector<uint8_t>> Read(size_t tile, const char* name, uint64_t offset,
                                             uint64_t bytes) const = 0;
+  // Exactly into.size() bytes of the blob from `offset` into the caller's buffer (DATA_LOSS when
+  // the blob ends first), for passes that read every tile again into one buffer.
+  virtual Status ReadInto(size_t tile, const char* name, uint64_t offset,
+                          std::span<uint8_t> into) const = 0;
   virtual void Remove(size_t tile, const char* name) = 0;
 };
 

@@ -68,7 +68,12 @@ class BlobReader {
 }  // namespace
 
 TileKeeper::TileKeeper(TileScratch* scratch, size_t tiles, const Cube& root)
-    : scratch_(scratch), root_(root), leaf_counts_(tiles, 0), sorted_(tiles), results_(tiles) {}
+    : scratch_(scratch),
+      root_(root),
+      leaf_counts_(tiles, 0),
+      point_counts_(tiles, 0),
+      sorted_(tiles),
+      results_(tiles) {}
 
 TileKeeper::~TileKeeper() {
   if (scratch_ == nullptr) return;
@@ -77,6 +82,7 @@ TileKeeper::~TileKeeper() {
 
 Status TileKeeper::PutSorted(size_t tile, SortedTile sorted) {
   leaf_counts_[tile] = sorted.leaves().size();
+  point_counts_[tile] = sorted.points.size();
   if (scratch_ == nullptr) {
     sorted_[tile] = std::make_shared<const SortedTile>(std::move(sorted));
     return Status::Ok();
@@ -142,6 +148,28 @@ Result<std::vector<Vec3f>> TileKeeper::PointsOf(size_t tile, std::span<const Lea
     i = j;
   }
   return points;
+}
+
+Status TileKeeper::LoadPoints(size_t tile, Points& reuse) const {
+  if (scratch_ == nullptr) {
+    reuse.kept = sorted_[tile];
+    return Status::Ok();
+  }
+  // Growing only: a smaller tile reuses the buffer without initialising it again.
+  if (reuse.leaves.size() < leaf_counts_[tile]) reuse.leaves.resize(leaf_counts_[tile]);
+  if (reuse.positions.size() < point_counts_[tile]) reuse.positions.resize(point_counts_[tile]);
+  const std::span<Leaf> leaves(reuse.leaves.data(), leaf_counts_[tile]);
+  const std::span<Vec3f> positions(reuse.positions.data(), point_counts_[tile]);
+  PCM_RETURN_IF_ERROR(
+      scratch_->ReadInto(tile, kSorted, sizeof(uint64_t),
+                         {reinterpret_cast<uint8_t*>(leaves.data()), leaves.size_bytes()}));
+  PCM_RETURN_IF_ERROR(
+      scratch_->ReadInto(tile, kSorted, 2 * sizeof(uint64_t) + leaves.size_bytes(),
+                         {reinterpret_cast<uint8_t*>(positions.data()), positions.size_bytes()}));
+  reuse.leaf_count = leaves.size();
+  reuse.point_count = positions.size();
+  reuse.kept.reset();
+  return Status::Ok();
 }
 
 Status TileKeeper::PutResults(size_t tile, LeafResults results) {

@@ -50,6 +50,24 @@ class TileKeeper {
   // The points of `leaves` (some of the tile's), one after another.
   Result<std::vector<Vec3f>> PointsOf(size_t tile, std::span<const Leaf> leaves) const;
 
+  // The tile's positions and leaves for a pass that reads every tile in turn: into `reuse`'s
+  // buffers from the scratch (no allocation once they are large enough), or the kept tile's own.
+  struct Points {
+    std::vector<Leaf> leaves;  // buffers, at least as large as the tile
+    std::vector<Vec3f> positions;
+    size_t leaf_count = 0;
+    size_t point_count = 0;
+    std::shared_ptr<const SortedTile> kept;  // in memory
+    std::span<const Leaf> Leaves() const {
+      return kept ? kept->leaves() : std::span<const Leaf>(leaves.data(), leaf_count);
+    }
+    std::span<const Vec3f> Positions() const {
+      return kept ? std::span<const Vec3f>(kept->points.positions())
+                  : std::span<const Vec3f>(positions.data(), point_count);
+    }
+  };
+  Status LoadPoints(size_t tile, Points& reuse) const;
+
   Status PutResults(size_t tile, LeafResults results);
   Result<std::shared_ptr<const LeafResults>> Results(size_t tile) const;
 
@@ -59,7 +77,8 @@ class TileKeeper {
  private:
   TileScratch* scratch_;
   Cube root_;
-  std::vector<uint64_t> leaf_counts_;  // per tile, for ranged reads of its points
+  std::vector<uint64_t> leaf_counts_;   // per tile, for ranged reads of its points
+  std::vector<uint64_t> point_counts_;  // per tile
   std::vector<std::shared_ptr<const SortedTile>> sorted_;    // in memory
   std::vector<std::shared_ptr<const LeafResults>> results_;  // in memory
 };

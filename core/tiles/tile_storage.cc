@@ -1,5 +1,7 @@
 #include "core/tiles/tile_storage.h"
 
+#include <algorithm>
+
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -73,13 +75,35 @@ class LocalStorage final : public TileStorage {
 
   Result<std::vector<uint8_t>> ReadRange(const std::filesystem::path& path, uint64_t offset,
                                          size_t bytes) const override {
+    std::vector<uint8_t> out(bytes);
+    PCM_ASSIGN_OR_RETURN(const size_t done, PreadInto(path, offset, out));
+    out.resize(done);
+    return out;
+  }
+
+  Status ReadInto(const std::filesystem::path& path, uint64_t offset,
+                  std::span<uint8_t> into) const override {  // straight into the buffer
+    PCM_ASSIGN_OR_RETURN(const size_t done, PreadInto(path, offset, into));
+    if (done != into.size()) {
+      return DataLossError(path.string() + ": " + std::to_string(into.size()) +
+                           " bytes expected at byte " + std::to_string(offset) + ", " +
+                           std::to_string(done) + " there");
+    }
+    return Status::Ok();
+  }
+
+  void Remove(const std::filesystem::path& path) override { ::unlink(path.c_str()); }
+
+ private:
+  // Bytes read into `into` from `offset`: fewer only at the end of the file.
+  static Result<size_t> PreadInto(const std::filesystem::path& path, uint64_t offset,
+                                  std::span<uint8_t> into) {
     const Descriptor fd(::open(path.c_str(), O_RDONLY | O_CLOEXEC));
     if (fd.get() < 0) return ErrnoStatus(path, "open for reading", errno);
-    std::vector<uint8_t> out(bytes);
     size_t done = 0;
-    while (done < bytes) {
-      const ssize_t n =
-          ::pread(fd.get(), out.data() + done, bytes - done, static_cast<off_t>(offset + done));
+    while (done < into.size()) {
+      const ssize_t n = ::pread(fd.get(), into.data() + done, into.size() - done,
+                                static_cast<off_t>(offset + done));
       if (n < 0) {
         const int error = errno;
         if (error == EINTR) continue;
@@ -89,14 +113,23 @@ class LocalStorage final : public TileStorage {
       if (n == 0) break;
       done += static_cast<size_t>(n);
     }
-    out.resize(done);
-    return out;
+    return done;
   }
-
-  void Remove(const std::filesystem::path& path) override { ::unlink(path.c_str()); }
 };
 
 }  // namespace
+
+Status TileStorage::ReadInto(const std::filesystem::path& path, uint64_t offset,
+                             std::span<uint8_t> into) const {
+  PCM_ASSIGN_OR_RETURN(const std::vector<uint8_t> bytes, ReadRange(path, offset, into.size()));
+  if (bytes.size() != into.size()) {
+    return DataLossError(path.string() + ": " + std::to_string(into.size()) +
+                         " bytes expected at byte " + std::to_string(offset) + ", " +
+                         std::to_string(bytes.size()) + " there");
+  }
+  std::copy(bytes.begin(), bytes.end(), into.begin());
+  return Status::Ok();
+}
 
 std::unique_ptr<TileStorage> LocalTileStorage() { return std::make_unique<LocalStorage>(); }
 

@@ -25,6 +25,10 @@ class TileStorage {
   // path.
   virtual Result<std::vector<uint8_t>> ReadRange(const std::filesystem::path& path, uint64_t offset,
                                                  size_t bytes) const = 0;
+  // Exactly into.size() bytes from byte `offset` into the caller's buffer (DATA_LOSS when the
+  // file ends first): for reads repeated into one buffer, which allocate nothing.
+  virtual Status ReadInto(const std::filesystem::path& path, uint64_t offset,
+                          std::span<uint8_t> into) const;
   // Removes the file; a missing file is not an error.
   virtual void Remove(const std::filesystem::path& path) = 0;
 };
