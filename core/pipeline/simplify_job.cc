@@ -50,13 +50,17 @@ Result<SimplifyStats> SimplifyTileSet(TileSet& set, TileStorage& storage,
   }
   pipeline_internal::TileSetTiles tiles(set);
   pipeline_internal::FileScratch scratch(storage, dir);
+  JobContext quiet = context;  // each tile's chunks: progress is the whole output's, below
+  quiet.on_progress = nullptr;
   uint64_t written = 0;
   Result<SimplifyStats> stats = SimplifyTiled(
       tiles, options,
       [&](size_t, PointBatch&& points) -> Status {
         first_output();
+        PCM_RETURN_IF_ERROR(pipeline_internal::WriteChunks(points, sink, quiet));
         written += points.size();
-        return pipeline_internal::WriteChunks(points, sink, context);
+        context.Report(Phase::kWrite, written, 0);
+        return Status::Ok();
       },
       context, TiledRunOptions{plan.tiles_in_flight, &scratch});
   summary.peak_disk_bytes = std::max(summary.peak_disk_bytes, scratch.peak_bytes());

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <mutex>
 #include <vector>
 
 #include <tbb/parallel_for.h>
@@ -514,16 +515,23 @@ Status CheckTiles(const SimplifyTiles& tiles, uint64_t least) {
 
 // Runs body(t) for every tile, at most `in_flight` at once, each tile's inner loops isolated so
 // that a thread waiting in them never starts another tile; the first error in tile order.
+// Reports `phase` with the tiles done, one report at a time.
 template <typename Body>
-Status ForEachTile(size_t tiles, size_t in_flight, const JobContext& context, Body body) {
+Status ForEachTile(size_t tiles, size_t in_flight, const JobContext& context, Phase phase,
+                   Body body) {
   std::vector<Status> statuses(tiles);
   std::atomic<size_t> next{0};
   std::atomic<bool> failed{false};
+  std::mutex report;
+  size_t done = 0;
+  context.Report(phase, 0, tiles);
   auto worker = [&] {
     for (size_t t; (t = next.fetch_add(1)) < tiles;) {
       if (failed.load() || context.IsCancelled()) return;
       tbb::this_task_arena::isolate([&] { statuses[t] = body(t); });
       if (!statuses[t].ok()) failed.store(true);
+      const std::lock_guard<std::mutex> lock(report);
+      context.Report(phase, ++done, tiles);
     }
   };
   tbb::task_group group;
@@ -611,47 +619,47 @@ Result<SimplifyStats> SimplifyTiled(SimplifyTiles& tiles, const SimplifyOptions&
 
   // Pass 1: each tile's subtree, its points in leaf order.
   auto start = Clock::now();
-  std::atomic<uint64_t> built{0};
-  context.Report(Phase::kBuild, 0, input);
-  PCM_RETURN_IF_ERROR(ForEachTile(n, run.max_in_flight, context, [&](size_t t) -> Status {
-    PCM_ASSIGN_OR_RETURN(PointBatch points, tiles.Read(t));
-    if (points.size() != tiles.points(t)) {
-      return DataLossError("tile " + std::to_string(t) + " read " + std::to_string(points.size()) +
-                           " points of " + std::to_string(tiles.points(t)));
-    }
-    if (points.size() >= std::numeric_limits<uint32_t>::max()) {
-      return ResourceExhaustedError("a single tile holds at most 2^32 - 1 points");
-    }
-    Octree tree = Octree::BuildSubtree(points, root, index[t], options.octree);
-    built += points.size();
-    return keeper.PutSorted(t, SortedTile{std::move(points), std::move(tree)});
-  }));
+  PCM_RETURN_IF_ERROR(
+      ForEachTile(n, run.max_in_flight, context, Phase::kBuild, [&](size_t t) -> Status {
+        PCM_ASSIGN_OR_RETURN(PointBatch points, tiles.Read(t));
+        if (points.size() != tiles.points(t)) {
+          return DataLossError("tile " + std::to_string(t) + " read " +
+                               std::to_string(points.size()) + " points of " +
+                               std::to_string(tiles.points(t)));
+        }
+        if (points.size() >= std::numeric_limits<uint32_t>::max()) {
+          return ResourceExhaustedError("a single tile holds at most 2^32 - 1 points");
+        }
+        Octree tree = Octree::BuildSubtree(points, root, index[t], options.octree);
+        return keeper.PutSorted(t, SortedTile{std::move(points), std::move(tree)});
+      }));
   stats.seconds_build = SecondsSince(start);
 
   // Pass 2: classes, special leaves and orientation's first level, tile by tile.
   start = Clock::now();
-  context.Report(Phase::kAnalyze, 0, n);
   std::vector<TileGlobals> globals(n);
   std::atomic<uint64_t> leaves{0};
-  PCM_RETURN_IF_ERROR(ForEachTile(n, run.max_in_flight, context, [&](size_t t) -> Status {
-    PCM_ASSIGN_OR_RETURN(const auto sorted, keeper.Sorted(t));
-    const auto own_leaves = static_cast<uint32_t>(sorted->leaves().size());
-    TileAnalysis analysis;
-    if (n == 1) {
-      analysis =
-          AnalyzeTile(TileView{sorted->points, sorted->tree, 0, own_leaves, index[t]}, options);
-    } else {
-      PCM_ASSIGN_OR_RETURN(const TileWithHalo halo, GatherHalo(keeper, index, t, *sorted, root));
-      analysis = AnalyzeTile(
-          TileView{halo.points, halo.tree, halo.own_begin, halo.own_end, index[t]}, options);
-    }
-    leaves += own_leaves;
-    globals[t] = GlobalsOf(analysis, *sorted, options.keep);
-    return keeper.PutResults(t,
-                             LeafResults{std::move(analysis.summaries), std::move(analysis.normals),
-                                         std::move(analysis.sign), std::move(analysis.part),
-                                         std::move(analysis.geometries)});
-  }));
+  PCM_RETURN_IF_ERROR(
+      ForEachTile(n, run.max_in_flight, context, Phase::kAnalyze, [&](size_t t) -> Status {
+        PCM_ASSIGN_OR_RETURN(const auto sorted, keeper.Sorted(t));
+        const auto own_leaves = static_cast<uint32_t>(sorted->leaves().size());
+        TileAnalysis analysis;
+        if (n == 1) {
+          analysis =
+              AnalyzeTile(TileView{sorted->points, sorted->tree, 0, own_leaves, index[t]}, options);
+        } else {
+          PCM_ASSIGN_OR_RETURN(const TileWithHalo halo,
+                               GatherHalo(keeper, index, t, *sorted, root));
+          analysis = AnalyzeTile(
+              TileView{halo.points, halo.tree, halo.own_begin, halo.own_end, index[t]}, options);
+        }
+        leaves += own_leaves;
+        globals[t] = GlobalsOf(analysis, *sorted, options.keep);
+        return keeper.PutResults(
+            t, LeafResults{std::move(analysis.summaries), std::move(analysis.normals),
+                           std::move(analysis.sign), std::move(analysis.part),
+                           std::move(analysis.geometries)});
+      }));
   const PartFlips flips = OrientAcrossTiles(index, globals);
   for (TileGlobals& g : globals) {
     std::vector<PartLink>().swap(g.links);
