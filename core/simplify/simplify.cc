@@ -242,7 +242,7 @@ LeafBudget BudgetOf(const LeafSummary& s, uint32_t available, const KeepCounts& 
 
 TileGlobals GlobalsOf(TileAnalysis& analysis, const SortedTile& sorted, const KeepCounts& keep) {
   TileGlobals g;
-  const auto& summaries = analysis.summaries;
+  const auto& summaries = analysis.leaves.summaries;
   const auto leaves = sorted.leaves();
   g.budgets.resize(summaries.size());
   g.density.assign(summaries.size(), 0);
@@ -583,7 +583,7 @@ LeafClasses ClassifyLeaves(const PointBatch& cloud, const Octree& octree,
       TileView{cloud, octree, 0, static_cast<uint32_t>(octree.leaves().size()), NodeKey()},
       options);
   LeafClasses classes;
-  for (const LeafSummary& s : analysis.summaries) {
+  for (const LeafSummary& s : analysis.leaves.summaries) {
     classes.own.push_back(s.leaf_class);
     classes.acts_as.push_back(s.acts_as);
   }
@@ -655,10 +655,7 @@ Result<SimplifyStats> SimplifyTiled(SimplifyTiles& tiles, const SimplifyOptions&
         }
         leaves += own_leaves;
         globals[t] = GlobalsOf(analysis, *sorted, options.keep);
-        return keeper.PutResults(
-            t, LeafResults{std::move(analysis.summaries), std::move(analysis.normals),
-                           std::move(analysis.sign), std::move(analysis.part),
-                           std::move(analysis.geometries)});
+        return keeper.PutResults(t, std::move(analysis.leaves));
       }));
   const PartFlips flips = OrientAcrossTiles(index, globals);
   for (TileGlobals& g : globals) {

@@ -197,12 +197,13 @@ TileAnalysis AnalyzeTile(const TileView& view, const SimplifyOptions& options) {
   const uint32_t first = view.own_begin;
   const bool whole = first == 0 && view.own_end == leaves.size();  // no halo: move, not copy
   if (whole) {
-    out.summaries = std::move(table.summaries);
+    out.leaves.summaries = std::move(table.summaries);
   } else {
-    out.summaries.assign(table.summaries.begin() + first, table.summaries.begin() + view.own_end);
+    out.leaves.summaries.assign(table.summaries.begin() + first,
+                                table.summaries.begin() + view.own_end);
   }
   for (uint32_t i = first; i < view.own_end; ++i) {
-    LeafSummary& s = out.summaries[i - first];
+    LeafSummary& s = out.leaves.summaries[i - first];
     if (s.merged_into == kNone) continue;
     if (in.Own(s.merged_into)) {
       s.merged_into -= first;
@@ -213,7 +214,7 @@ TileAnalysis AnalyzeTile(const TileView& view, const SimplifyOptions& options) {
       s.merged_into = kElsewhere;
     }
   }
-  out.geometries = std::move(table.geometries);
+  out.leaves.geometries = std::move(table.geometries);
   for (uint32_t seed : orientation.part_seed) out.part_top_z.push_back(table.top_z[seed]);
   out.links.reserve(orientation.links.size());
   for (const BlockLink& l : orientation.links) {
@@ -235,12 +236,12 @@ TileAnalysis AnalyzeTile(const TileView& view, const SimplifyOptions& options) {
         {leaves[i].key, EndOf(table, orientation, i), orientation.part[i - first]});
   }
   if (whole) {
-    out.normals = std::move(table.normals);
+    out.leaves.normals = std::move(table.normals);
   } else {
-    out.normals.assign(table.normals.begin() + first, table.normals.begin() + view.own_end);
+    out.leaves.normals.assign(table.normals.begin() + first, table.normals.begin() + view.own_end);
   }
-  out.sign = std::move(orientation.sign);
-  out.part = std::move(orientation.part);
+  out.leaves.sign = std::move(orientation.sign);
+  out.leaves.part = std::move(orientation.part);
   return out;
 }
 

@@ -59,14 +59,18 @@ struct BoundaryFrame {
   uint32_t part = 0;  // within the tile
 };
 
-struct TileAnalysis {
-  // Per leaf of the tile.
+// What the selection pass reads of the analysis, per leaf of the tile.
+struct LeafResults {
   std::vector<LeafSummary> summaries;
   std::vector<Vec3f> normals;  // unit, before orientation
   std::vector<int8_t> sign;    // orientation's first level
   std::vector<uint32_t> part;  // orientation part, numbered within the tile
   // Frames of the leaves simplified as crease or corner, in leaf order (LeafSummary::geometry).
   std::vector<LeafGeometry> geometries;
+};
+
+struct TileAnalysis {
+  LeafResults leaves;             // kept for the selection pass
   std::vector<float> part_top_z;  // per part: its seed's top z
   // The links leaving blocks, in the order the blocks found them: scored, with parts numbered
   // within the tile; those to other tiles' leaves have bucket kPending, b unknown, and are

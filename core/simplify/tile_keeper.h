@@ -24,15 +24,6 @@ struct SortedTile {
   std::span<const Leaf> leaves() const { return tree.leaves(); }
 };
 
-// What the selection pass reads of the analysis, per leaf of the tile.
-struct LeafResults {
-  std::vector<LeafSummary> summaries;
-  std::vector<Vec3f> normals;  // unit, before orientation
-  std::vector<int8_t> sign;    // orientation's first level
-  std::vector<uint32_t> part;  // orientation part, numbered within the tile
-  std::vector<LeafGeometry> geometries;
-};
-
 class TileKeeper {
  public:
   // Keeps tiles in memory when `scratch` is null. `scratch` must outlive this. `root`: the
