@@ -7,6 +7,7 @@
 #include <spdlog/spdlog.h>
 #include <tbb/task_arena.h>
 
+#include "client/engine_flags.h"
 #include "client/local_job.h"
 #include "client/progress_bar.h"
 #include "client/refine_summary.h"
@@ -32,6 +33,7 @@ struct CloudCommands::RefineArgs {
   RefineOptions options;
   int threads = 0;
   bool json = false;
+  EngineFlags engine;  // --memory-limit, --work-dir: for a run in process only
 #ifdef PCM_NETWORK
   RemoteFlags remote;  // --server ADDR: run on a pcm server instead of in process
 #endif
@@ -72,13 +74,15 @@ int RunRefine(auto& a) {
   if (a.rate > 0) options.rate = a.rate;
 #ifdef PCM_NETWORK
   if (!a.remote.server.empty()) {
+    if (Status s = CheckNoEngineFlagsWithServer(a.engine); !s.ok()) return Fail(s);
     return RunRemoteRefine(a.input, a.output, options, a.threads, a.json, a.remote);
   }
 #endif
+  const EngineOptions engine = PrepareLocalEngine(a.engine);
   return RunLocalJob(
       "refine", a.input, a.output, ReadOptions{}, a.json, a.threads,
       [&](PointSource& source, const SinkFactory& sink, const JobContext& context) {
-        return RunRefineJob(source, sink, options, context);
+        return RunRefineJob(source, sink, options, context, engine);
       },
       RefineJson, RefineText);
 }
@@ -179,6 +183,7 @@ CloudCommands::CloudCommands(CLI::App& app)
   refine_->add_option("--threads", r.threads, "Worker threads (0 = all cores)")
       ->capture_default_str();
   refine_->add_flag("--json", r.json, "Print the summary as JSON on stdout");
+  AddEngineFlags(*refine_, r.engine);
 #ifdef PCM_NETWORK
   AddRemoteFlags(*refine_, r.remote, /*server_required=*/false);
 #endif

@@ -9,6 +9,7 @@
 #include <spdlog/spdlog.h>
 
 #include "client/cloud_commands.h"
+#include "client/engine_flags.h"
 #include "client/local_job.h"
 #include "client/progress_bar.h"
 #ifdef PCM_NETWORK
@@ -31,6 +32,7 @@ struct Commands::SimplifyArgs {
   int threads = 0;
   bool json = false;
   bool report = false;  // --report: compare the compact cloud with its input afterwards
+  EngineFlags engine;   // --memory-limit, --work-dir: for a run in process only
 #ifdef PCM_NETWORK
   RemoteFlags remote;  // --server ADDR: run on a pcm server instead of in process
 #endif
@@ -86,6 +88,7 @@ void AddSimplifyFlags(CLI::App& cmd, auto& a) {
   cmd.add_flag("--json", a.json, "Print the summary as JSON on stdout");
   cmd.add_flag("--report", a.report,
                "Then compare the compact cloud with the input (as pcm compare does)");
+  AddEngineFlags(cmd, a.engine);
 }
 
 }  // namespace
@@ -127,13 +130,15 @@ int RunSimplify(auto& a) {
   a.options.classify.use_plane_fit = !a.no_plane_fit;
 #ifdef PCM_NETWORK
   if (!a.remote.server.empty()) {
+    if (Status s = CheckNoEngineFlagsWithServer(a.engine); !s.ok()) return Fail(s);
     return RunRemoteSimplify(a.input, a.output, a.options, a.threads, a.json, a.remote);
   }
 #endif
+  const EngineOptions engine = PrepareLocalEngine(a.engine);
   const int code = RunLocalJob(
       "simplify", a.input, a.output, ReadOptions{.read_normals = false}, a.json, a.threads,
       [&](PointSource& source, const SinkFactory& sink, const JobContext& context) {
-        return RunSimplifyJob(source, sink, a.options, context);
+        return RunSimplifyJob(source, sink, a.options, context, engine);
       },
       SummaryJson, SummaryText);
   if (code != 0) return code;

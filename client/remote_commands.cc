@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include "client/engine_flags.h"
 #include "client/local_job.h"
 #include "client/progress_bar.h"
 #include "client/refine_summary.h"
@@ -30,6 +31,16 @@ Result<RemoteOptions> ToRemoteOptions(const RemoteFlags& flags) {
     PCM_ASSIGN_OR_RETURN(options.auth_token, server::ReadTokenFile(flags.auth_token_file));
   }
   return options;
+}
+
+// The local summary's JSON without the engine's figures (tiles, peak disk, seconds to the first
+// output), which the wire's summary does not carry: they would read as one tile, no disk.
+nlohmann::json RemoteSummaryJson(const SimplifyJobSummary& summary) {
+  nlohmann::json j = SummaryJson(summary);
+  j.erase("tiles");
+  j.erase("peak_disk_bytes");
+  j["seconds"].erase("first_output");
+  return j;
 }
 
 }  // namespace
@@ -94,7 +105,7 @@ int RunRemoteSimplify(const std::string& input, const std::string& output,
           const auto& progress) {
         return RemoteSimplify(remote, source, options, sink, progress, threads);
       },
-      SummaryJson, SummaryText);
+      RemoteSummaryJson, SummaryText);
 }
 
 int RunRemoteRefine(const std::string& input, const std::string& output,
@@ -141,6 +152,12 @@ ServiceCommands::ServiceCommands(CLI::App& app) {
                    "Points a job may send (0: no limit); more get RESOURCE_EXHAUSTED")
       ->envname("PCM_MAX_POINTS_PER_JOB")
       ->capture_default_str();
+  AddByteSizeOption(*serve_, "--memory-limit", c.memory_limit,
+                    "Memory for jobs, shared evenly by --max-jobs: bytes, or with a K, M or G "
+                    "suffix (powers of 1024); a job whose cloud does not fit its share is tiled "
+                    "on disk",
+                    "2G")
+      ->envname("PCM_MEMORY_LIMIT");
   serve_
       ->add_option("--work-dir", c.work_dir, "Per-job work directories (default: $TMPDIR/pcm-work)")
       ->envname("PCM_WORK_DIR");

@@ -4,6 +4,8 @@
 
 #include <fmt/format.h>
 
+#include "core/base/byte_size.h"
+
 namespace pcm::client {
 
 namespace {
@@ -41,8 +43,11 @@ nlohmann::json SummaryJson(const SimplifyJobSummary& summary) {
       {"fell_through_thresholds", s.leaves_by_rule[static_cast<int>(ClassRule::kNearest)]},
       {"special_merged", s.special_merged},
       {"points_by_feature", points_by_feature},
+      {"tiles", summary.tiles},
+      {"peak_disk_bytes", summary.peak_disk_bytes},
       {"seconds",
        {{"read", summary.seconds_read},
+        {"first_output", summary.seconds_first_output},
         {"octree", s.seconds_build},
         {"analyze", s.seconds_analyze},
         {"select", s.seconds_select},
@@ -74,6 +79,10 @@ std::string SummaryText(const SimplifyJobSummary& summary) {
       rule(ClassRule::kFlatThreshold), rule(ClassRule::kNearest), rule(ClassRule::kPlaneFit));
   text += fmt::format("  points tagged  flat {}, crease {}, corner {}\n", tagged(Feature::kFlat),
                       tagged(Feature::kCrease), tagged(Feature::kCorner));
+  if (summary.tiles > 1) {
+    text += fmt::format("  tiles          {}, peak disk {}\n", Grouped(summary.tiles),
+                        FormatByteSize(summary.peak_disk_bytes));
+  }
   text += fmt::format(
       "  time           {:.2f} s (read {:.2f}, octree {:.2f}, analyze {:.2f}, select {:.2f}, "
       "write {:.2f}): {} input points/s\n",

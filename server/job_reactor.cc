@@ -8,6 +8,7 @@
 
 #include <fmt/format.h>
 
+#include "core/base/byte_size.h"
 #include "core/pipeline/refine_job.h"
 #include "core/pipeline/simplify_job.h"
 #include "server/job_support.h"
@@ -116,6 +117,8 @@ class JobReactor final : public grpc::ServerBidiReactor<v1::JobRequest, v1::JobR
     std::string options;
     uint64_t points_in = 0;
     uint64_t points_out = 0;
+    uint64_t tiles = 1;  // a simplify job's, as the engine cut it
+    uint64_t peak_disk_bytes = 0;
   };
 
   void Run() {
@@ -125,10 +128,13 @@ class JobReactor final : public grpc::ServerBidiReactor<v1::JobRequest, v1::JobR
     WaitForWrites();  // Finish must not overtake a write in flight
     status = FinalStatus(std::move(status), CallEnded(), env_, *context_);
     const double seconds = std::chrono::duration<double>(Clock::now() - start_).count();
-    LogJobEnd(job_id_, peer_, KindName(kind_),
-              fmt::format("{}: {} points in, {} out", record.options, record.points_in,
-                          record.points_out),
-              seconds, status);
+    std::string details = fmt::format("{}: {} points in, {} out", record.options, record.points_in,
+                                      record.points_out);
+    if (record.tiles > 1) {
+      details += fmt::format(", {} tiles, peak disk {}", record.tiles,
+                             FormatByteSize(record.peak_disk_bytes));
+    }
+    LogJobEnd(job_id_, peer_, KindName(kind_), details, seconds, status);
     env_.slots->Release();
     reads_.Stop();
     Finish(wire::ToGrpcStatus(status));  // the last use of `this`: OnDone may delete it
@@ -165,10 +171,13 @@ class JobReactor final : public grpc::ServerBidiReactor<v1::JobRequest, v1::JobR
       record.options = Describe(options);
       PCM_RETURN_IF_ERROR(MakeWorkDir(record));
       StreamSource source(*this, std::move(source_options));  // positions only
-      Result<SimplifyJobSummary> done = RunSimplifyJob(source, OpenSink(), options, context);
+      Result<SimplifyJobSummary> done =
+          RunSimplifyJob(source, OpenSink(), options, context, Engine());
       record.points_in = source.points_read();
       if (!done.ok()) return done.status();
       record.points_out = done->stats.output_points;
+      record.tiles = done->tiles;
+      record.peak_disk_bytes = done->peak_disk_bytes;
       *summary.mutable_simplify_summary() = wire::ToProto(*done);
     } else {
       PCM_ASSIGN_OR_RETURN(const RefineOptions options, wire::FromProto(header.refine()));
@@ -176,7 +185,7 @@ class JobReactor final : public grpc::ServerBidiReactor<v1::JobRequest, v1::JobR
       PCM_RETURN_IF_ERROR(MakeWorkDir(record));
       source_options.info.attributes = {.normals = true, .features = true};
       StreamSource source(*this, std::move(source_options));
-      Result<RefineJobSummary> done = RunRefineJob(source, OpenSink(), options, context);
+      Result<RefineJobSummary> done = RunRefineJob(source, OpenSink(), options, context, Engine());
       record.points_in = source.points_read();
       if (!done.ok()) return done.status();
       record.points_out = done->stats.output_points;
@@ -191,6 +200,15 @@ class JobReactor final : public grpc::ServerBidiReactor<v1::JobRequest, v1::JobR
         work_dir_, env_.work_dirs->Create(job_id_, fmt::format("peer {}\n{} {}\n", peer_,
                                                                KindName(kind_), record.options)));
     return Status::Ok();
+  }
+
+  // The job's engine: its share of the server's memory, its files inside its own work dir (so
+  // they go with it, and are swept with it after a crash). REQUIRES MakeWorkDir first.
+  EngineOptions Engine() const {
+    EngineOptions engine;
+    engine.memory_limit = JobMemoryLimit(*env_.config);
+    engine.work_dir = work_dir_.path();
+    return engine;
   }
 
   // Both jobs write positions, normals and feature tags.

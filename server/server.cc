@@ -9,6 +9,7 @@
 #include <grpcpp/health_check_service_interface.h>
 #include <spdlog/spdlog.h>
 
+#include "core/base/byte_size.h"
 #include "server/wire.h"
 
 namespace pcm::server {
@@ -54,8 +55,9 @@ Result<std::unique_ptr<PcmServer>> PcmServer::Start(const ServiceConfig& config)
   grpc::HealthCheckServiceInterface* health = server->server_->GetHealthCheckService();
   health->SetServingStatus(true);
   health->SetServingStatus(kServiceName, true);
-  spdlog::info("listening on {} ({}; max {} jobs, {} points a job; work dir {})", server->address(),
-               config.tls_cert_file.empty() ? "plain TCP" : "TLS", config.max_jobs,
+  spdlog::info("listening on {} ({}; max {} jobs of {} memory, {} points a job; work dir {})",
+               server->address(), config.tls_cert_file.empty() ? "plain TCP" : "TLS",
+               config.max_jobs, FormatByteSize(JobMemoryLimit(config)),
                config.max_points_per_job == 0 ? std::string("any number of")
                                               : std::to_string(config.max_points_per_job),
                server->service_->work_dirs().root().string());

@@ -7,6 +7,9 @@
 
 #include <fmt/format.h>
 
+#include "core/base/byte_size.h"
+#include "core/pipeline/engine.h"
+
 namespace pcm::server {
 
 Status ValidateServiceConfig(const ServiceConfig& config) {
@@ -16,6 +19,15 @@ Status ValidateServiceConfig(const ServiceConfig& config) {
   }
   if (config.max_jobs < 1) {
     return InvalidArgumentError(fmt::format("--max-jobs {}: must be at least 1", config.max_jobs));
+  }
+  EngineOptions job_engine;
+  job_engine.memory_limit = JobMemoryLimit(config);
+  if (const Status share = ValidateEngineOptions(job_engine); !share.ok()) {
+    return InvalidArgumentError(fmt::format(
+        "--memory-limit {} over --max-jobs {} leaves each job {}: {}; raise --memory-limit or "
+        "lower --max-jobs",
+        FormatByteSize(config.memory_limit), config.max_jobs,
+        FormatByteSize(JobMemoryLimit(config)), share.message()));
   }
   if (config.tls_cert_file.empty() != config.tls_key_file.empty()) {
     return InvalidArgumentError("--tls-cert and --tls-key go together: give both or neither");
@@ -29,6 +41,10 @@ Status ValidateServiceConfig(const ServiceConfig& config) {
         fmt::format("--threads {}: must be >= 0 (0 = all cores)", config.threads));
   }
   return Status::Ok();
+}
+
+uint64_t JobMemoryLimit(const ServiceConfig& config) {
+  return config.memory_limit / static_cast<uint64_t>(config.max_jobs);
 }
 
 Result<std::string> ReadSmallFile(const std::string& path) {

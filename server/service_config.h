@@ -13,14 +13,20 @@ struct ServiceConfig {
   // Address to listen on, host:port; port 0 picks a free port (PcmServer::port() tells which).
   std::string listen = "0.0.0.0:50051";
   // Jobs running at once. One more is refused with RESOURCE_EXHAUSTED (no queue: the client
-  // retries or another replica takes it). Each job holds its whole cloud in memory, about
-  // 45 B per input point, so this times --max-points-per-job bounds the server's memory.
+  // retries or another replica takes it). Each gets memory_limit / max_jobs.
   int max_jobs = 4;
+  // Resident memory for jobs, in bytes, shared evenly: each job's EngineOptions::memory_limit
+  // is memory_limit / max_jobs, at least 64 MiB. A job whose cloud fits its share runs in
+  // memory; a larger one is cut into tiles on disk in its work dir, so the server's memory does
+  // not grow with the clouds' sizes (disk does: about the input's positions, 12 B a point).
+  // Default 2 GiB.
+  uint64_t memory_limit = uint64_t{2} << 30;
   // Points one job may send; 0 = no limit. More is RESOURCE_EXHAUSTED (checked against the
   // header's declared count before any chunk is read, and again as chunks arrive).
   uint64_t max_points_per_job = 0;
-  // Per-job work directories ("job-<n>-<pid>") live here; any left from an earlier process are
-  // removed at start. Empty: "<system temp dir>/pcm-work".
+  // Per-job work directories ("job-<n>-<pid>") live here, with the tiles of the job's engine
+  // inside; any left from an earlier process are removed at start. Empty: "<system temp
+  // dir>/pcm-work".
   std::string work_dir;
   // TLS: both or neither. PEM files.
   std::string tls_cert_file;
@@ -36,6 +42,9 @@ struct ServiceConfig {
 
 // INVALID_ARGUMENT naming the field, the value and what is allowed.
 Status ValidateServiceConfig(const ServiceConfig& config);
+
+// The memory one job may use: config.memory_limit / config.max_jobs (REQUIRES max_jobs >= 1).
+uint64_t JobMemoryLimit(const ServiceConfig& config);
 
 // The token of `path`: its first line, without surrounding white space. NOT_FOUND when the file
 // cannot be read, INVALID_ARGUMENT when the token is empty.
