@@ -270,10 +270,10 @@ struct TileCells {
   size_t size() const { return keys.size(); }
 };
 
-TileCells GatherTileCells(const GridTile& tile, const Grid& grid, const Cube& root, bool one_tile,
-                          bool with_boxes, size_t expected) {
+// Fills `cells` (reusing its buffers, as the cell-size search gathers pass after pass).
+void GatherTileCells(const GridTile& tile, const Grid& grid, const Cube& root, bool one_tile,
+                     bool with_boxes, size_t expected, TileCells& cells) {
   const GridPoints points(tile.positions, tile.leaves, tile.density);
-  TileCells cells;
   // A tile of many holds a share of the cells; its table grows if the guess is short.
   if (!one_tile) expected = std::min<size_t>(expected, points.total / 4 + 1024);
   GatherCells(points, grid, expected, cells.index, with_boxes ? &cells.boxes : nullptr,
@@ -288,6 +288,12 @@ TileCells GatherTileCells(const GridTile& tile, const Grid& grid, const Cube& ro
       cells.inside[c] = grid.Inside(cells.keys[c], tile_min, tile_side);
     }
   }
+}
+
+TileCells GatherTileCells(const GridTile& tile, const Grid& grid, const Cube& root, bool one_tile,
+                          bool with_boxes, size_t expected) {
+  TileCells cells;
+  GatherTileCells(tile, grid, root, one_tile, with_boxes, expected, cells);
   return cells;
 }
 
@@ -398,9 +404,12 @@ Result<uint64_t> CountCells(State& state, const Grid& grid, uint64_t expected,
   uint64_t inside = 0;
   CellIndex straddling;
   straddling.Clear(1024);
+  TileCells buffer;  // the cells of one tile of many, tile after tile
   PCM_RETURN_IF_ERROR(for_each_tile([&](const GridTile& tile) {
-    TileCells cells =
-        GatherTileCells(tile, grid, state.root, state.one_tile(), state.one_tile(), expected);
+    // One tile: its cells stay for the later steps, gathered into the last pass's buffers.
+    TileCells& cells =
+        !state.one_tile() ? buffer : (state.cells ? *state.cells : state.cells.emplace());
+    GatherTileCells(tile, grid, state.root, state.one_tile(), state.one_tile(), expected, cells);
     for (size_t c = 0; c < cells.size(); ++c) {
       if (cells.inside[c]) {
         ++inside;
@@ -408,7 +417,6 @@ Result<uint64_t> CountCells(State& state, const Grid& grid, uint64_t expected,
         straddling.Insert(cells.keys[c]);
       }
     }
-    if (state.one_tile()) state.cells = std::move(cells);
     return Status::Ok();
   }));
   return inside + straddling.size();
@@ -459,8 +467,9 @@ Status ForEachCell(State& state, uint64_t expected, const GridTileVisitor& for_e
     return Status::Ok();
   }
   const Grid grid = state.grid();
+  TileCells cells;  // reused tile after tile
   return for_each_tile([&](const GridTile& tile) {
-    const TileCells cells = GatherTileCells(tile, grid, state.root, false, true, expected);
+    GatherTileCells(tile, grid, state.root, false, true, expected, cells);
     for (size_t c = 0; c < cells.size(); ++c) visit(cells, c);
     return Status::Ok();
   });
