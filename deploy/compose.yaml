@@ -1,6 +1,7 @@
 # One pcm server on port 50051:  docker compose -f deploy/compose.yaml up --build
-# Memory: a job holds its whole cloud, about 45 bytes an input point at peak, so the limit below
-# is --max-jobs × --max-points-per-job × 45 B plus headroom (2 × 20 M × 45 B = 1.8 GB → 2.5 GiB).
+# Memory: pcm-net serve --memory-limit (default 2G) is shared by its --max-jobs jobs, each of
+# which cuts a cloud larger than its share into tiles on disk; the container's limit below is
+# that plus headroom for the process (2.5 GiB).
 services:
   pcm:
     build:

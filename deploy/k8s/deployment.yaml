@@ -1,7 +1,7 @@
 # pcm replicas. Each is stateless: a job lives on one stream, its files in an emptyDir.
-# Memory: a job holds its whole cloud, about 45 bytes an input point at peak, so
-#   limit = --max-jobs × --max-points-per-job × 45 B + headroom = 2 × 20 M × 45 B ≈ 1.8 GB → 2.5 GiB.
-# Change the three together.
+# Memory: pcm-net serve --memory-limit (default 2G) is shared by its --max-jobs jobs, each of
+# which cuts a cloud larger than its share into tiles in the emptyDir; the pod's limit is that plus
+# headroom for the process (2.5 GiB). Change them together.
 apiVersion: apps/v1
 kind: Deployment
 metadata:
