@@ -158,7 +158,25 @@ struct TileWithHalo {
   uint32_t own_end = 0;
 };
 
-Result<TileWithHalo> GatherHalo(const TileKeeper& keeper, const TileIndex& tiles, size_t t,
+// The leaves of a tile's subtree that touch its cube's faces: the only ones another tile's can
+// touch, so the only ones a neighbour's halo reads.
+std::vector<Leaf> LeavesOnFaces(NodeKey tile, std::span<const Leaf> leaves) {
+  const NodeSpan outer = SpanOf(tile);
+  std::vector<Leaf> on_faces;
+  for (const Leaf& leaf : leaves) {
+    const NodeSpan inner = SpanOf(leaf.key);
+    for (int k = 0; k < 3; ++k) {
+      if (inner.lo[k] == outer.lo[k] || inner.lo[k] + inner.side == outer.lo[k] + outer.side) {
+        on_faces.push_back(leaf);
+        break;
+      }
+    }
+  }
+  return on_faces;
+}
+
+Result<TileWithHalo> GatherHalo(const TileKeeper& keeper, const TileIndex& tiles,
+                                const std::vector<std::vector<Leaf>>& on_faces, size_t t,
                                 const SortedTile& own, const Cube& root) {
   const NodeKey own_key = tiles[t];
   struct Part {
@@ -168,9 +186,8 @@ Result<TileWithHalo> GatherHalo(const TileKeeper& keeper, const TileIndex& tiles
   std::vector<Part> parts;
   std::vector<std::pair<size_t, size_t>> halo;  // (part, leaf in part)
   for (const uint32_t u : TilesAround(tiles, t)) {
-    PCM_ASSIGN_OR_RETURN(const auto tree, keeper.Leaves(u));
     Part part;
-    for (const Leaf& leaf : tree->leaves()) {
+    for (const Leaf& leaf : on_faces[u]) {
       if (Touches(leaf.key, own_key)) part.leaves.push_back(leaf);
     }
     PCM_ASSIGN_OR_RETURN(part.points, keeper.PointsOf(u, part.leaves));
@@ -616,6 +633,7 @@ Result<SimplifyStats> SimplifyTiled(SimplifyTiles& tiles, const SimplifyOptions&
   const TileIndex index(std::move(keys));
   const Cube root = tiles.root();
   TileKeeper keeper(run.scratch, n, root);
+  std::vector<std::vector<Leaf>> on_faces(n);  // per tile, for its neighbours' halos
 
   // Pass 1: each tile's subtree, its points in leaf order.
   auto start = Clock::now();
@@ -631,6 +649,7 @@ Result<SimplifyStats> SimplifyTiled(SimplifyTiles& tiles, const SimplifyOptions&
           return ResourceExhaustedError("a single tile holds at most 2^32 - 1 points");
         }
         Octree tree = Octree::BuildSubtree(points, root, index[t], options.octree);
+        if (n > 1) on_faces[t] = LeavesOnFaces(index[t], tree.leaves());
         return keeper.PutSorted(t, SortedTile{std::move(points), std::move(tree)});
       }));
   stats.seconds_build = SecondsSince(start);
@@ -649,7 +668,7 @@ Result<SimplifyStats> SimplifyTiled(SimplifyTiles& tiles, const SimplifyOptions&
               AnalyzeTile(TileView{sorted->points, sorted->tree, 0, own_leaves, index[t]}, options);
         } else {
           PCM_ASSIGN_OR_RETURN(const TileWithHalo halo,
-                               GatherHalo(keeper, index, t, *sorted, root));
+                               GatherHalo(keeper, index, on_faces, t, *sorted, root));
           analysis = AnalyzeTile(
               TileView{halo.points, halo.tree, halo.own_begin, halo.own_end, index[t]}, options);
         }
