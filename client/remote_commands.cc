@@ -33,16 +33,6 @@ Result<RemoteOptions> ToRemoteOptions(const RemoteFlags& flags) {
   return options;
 }
 
-// The local summary's JSON without the engine's figures (tiles, peak disk, seconds to the first
-// output), which the wire's summary does not carry: they would read as one tile, no disk.
-nlohmann::json RemoteSummaryJson(const SimplifyJobSummary& summary) {
-  nlohmann::json j = SummaryJson(summary);
-  j.erase("tiles");
-  j.erase("peak_disk_bytes");
-  j["seconds"].erase("first_output");
-  return j;
-}
-
 }  // namespace
 
 void AddRemoteFlags(CLI::App& command, RemoteFlags& flags, bool server_required) {
@@ -105,7 +95,7 @@ int RunRemoteSimplify(const std::string& input, const std::string& output,
           const auto& progress) {
         return RemoteSimplify(remote, source, options, sink, progress, threads);
       },
-      RemoteSummaryJson, SummaryText);
+      SummaryJson, SummaryText);
 }
 
 int RunRemoteRefine(const std::string& input, const std::string& output,

@@ -226,6 +226,9 @@ v1::SimplifySummary ToProto(const SimplifyJobSummary& summary) {
   t->set_select(s.seconds_select);
   t->set_write(summary.seconds_write);
   t->set_total(summary.seconds_total);
+  t->set_first_output(summary.seconds_first_output);
+  out.set_tiles(summary.tiles);
+  out.set_peak_disk_bytes(summary.peak_disk_bytes);
   return out;
 }
 
@@ -256,6 +259,9 @@ SimplifyJobSummary FromProto(const v1::SimplifySummary& in) {
   s.seconds_select = t.select();
   out.seconds_write = t.write();
   out.seconds_total = t.total();
+  out.seconds_first_output = t.first_output();
+  out.tiles = std::max<uint64_t>(1, in.tiles());
+  out.peak_disk_bytes = in.peak_disk_bytes();
   return out;
 }
 
