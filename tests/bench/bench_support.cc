@@ -5,12 +5,70 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cassert>
+#include <cerrno>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <sstream>
 
 namespace pcm::bench {
+
+namespace {
+
+// A whole number of points, or false when `text` is not one.
+bool ParsePoints(const std::string& text, uint64_t& points) {
+  if (text.empty() || text.find_first_not_of("0123456789") != std::string::npos) return false;
+  errno = 0;
+  points = std::strtoull(text.c_str(), nullptr, 10);
+  return errno == 0 && points > 0;
+}
+
+// "1000000,10000000" into points, or an error naming the bad item.
+std::string ParsePointList(const std::string& text, std::vector<uint64_t>& points) {
+  points.clear();
+  size_t start = 0;
+  while (true) {
+    const size_t comma = text.find(',', start);
+    const std::string item = text.substr(start, comma - start);
+    uint64_t n = 0;
+    if (!ParsePoints(item, n)) {
+      return "--scale: '" + item + "' in '" + text + "' is not a positive whole number of points";
+    }
+    points.push_back(n);
+    if (comma == std::string::npos) return "";
+    start = comma + 1;
+  }
+}
+
+}  // namespace
+
+BenchArgs ParseBenchArgs(int argc, char** argv) {
+  BenchArgs args;
+  std::vector<uint64_t> sizes;
+  for (int i = 1; i < argc && args.error.empty(); ++i) {
+    const std::string arg = argv[i];
+    uint64_t n = 0;
+    if (arg == "--scale-only") {
+      args.scale_only = true;
+    } else if (arg == "--scale") {
+      if (i + 1 == argc) {
+        args.error = "--scale needs a list of point counts, e.g. --scale 1000000,10000000";
+      } else {
+        args.error = ParsePointList(argv[++i], args.scale);
+      }
+    } else if (ParsePoints(arg, n)) {
+      sizes.push_back(n);
+    } else {
+      args.error = "argument " + std::to_string(i) + ": '" + arg +
+                   "' is neither a number of points nor --scale LIST or --scale-only";
+    }
+  }
+  if (!sizes.empty()) args.sizes = sizes;
+  return args;
+}
 
 ChildRun RunChild(const std::vector<std::string>& args, const std::string& stdout_path) {
   std::vector<char*> argv;
@@ -44,9 +102,14 @@ ChildRun MedianRun(const std::vector<std::string>& args, const std::string& stdo
     result.exit_code = 0;
     result.peak_rss_kb = std::max(result.peak_rss_kb, run.peak_rss_kb);
   }
-  std::sort(seconds.begin(), seconds.end());
-  result.seconds = seconds[seconds.size() / 2];
+  result.seconds = Median(seconds);
   return result;
+}
+
+double Median(std::vector<double> values) {
+  assert(!values.empty());
+  std::sort(values.begin(), values.end());
+  return values[values.size() / 2];
 }
 
 std::string ReadText(const std::string& path) {
@@ -54,6 +117,21 @@ std::string ReadText(const std::string& path) {
   std::stringstream text;
   text << in.rdbuf();
   return text.str();
+}
+
+bool SameBytes(const std::string& a, const std::string& b) {
+  std::ifstream in_a(a, std::ios::binary), in_b(b, std::ios::binary);
+  if (!in_a || !in_b) return false;
+  std::vector<char> block_a(1 << 20), block_b(1 << 20);
+  while (in_a && in_b) {
+    in_a.read(block_a.data(), block_a.size());
+    in_b.read(block_b.data(), block_b.size());
+    if (in_a.gcount() != in_b.gcount() ||
+        std::memcmp(block_a.data(), block_b.data(), in_a.gcount()) != 0) {
+      return false;
+    }
+  }
+  return in_a.eof() && in_b.eof();
 }
 
 }  // namespace pcm::bench

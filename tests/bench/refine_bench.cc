@@ -27,9 +27,13 @@ bool Step(const ChildRun& run, const char* what, const std::string& out) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::vector<uint64_t> sizes;
-  for (int i = 1; i < argc; ++i) sizes.push_back(std::strtoull(argv[i], nullptr, 10));
-  if (sizes.empty()) sizes = {1'000'000, 10'000'000};
+  // The simplify bench's command line; --scale and --scale-only are its own.
+  const pcm::bench::BenchArgs args = pcm::bench::ParseBenchArgs(argc, argv);
+  if (!args.error.empty()) {
+    std::fprintf(stderr, "pcm_refine_bench: %s\n", args.error.c_str());
+    return 1;
+  }
+  const std::vector<uint64_t>& sizes = args.sizes;
   const std::filesystem::path dir =
       std::filesystem::temp_directory_path() / ("pcm-refine-bench-" + std::to_string(getpid()));
   std::filesystem::create_directories(dir);

@@ -1,12 +1,23 @@
 #!/usr/bin/env bash
 # The benchmark: builds pcm in Release, then runs tests/bench/simplify_bench.cc (simplify, in
-# process and through the server) and tests/bench/refine_bench.cc (refine and compare) on the
-# bunny at 1 M and 10 M points (or the sizes given as arguments). Prints tables with the figures.
+# process and through the server, then the tiled engine's scale series) and
+# tests/bench/refine_bench.cc (refine and compare) on the bunny. Prints tables with the figures.
+#
+#   ./tests/bench/run.sh [POINTS...] [--scale POINTS,POINTS,...] [--scale-only]
+#
+# POINTS: the sizes of the simplify and refine tables (default 1000000 10000000).
+# --scale: the sizes of the scale series, `pcm simplify --memory-limit 512M` (default
+#   1000000,10000000,50000000); it ends with 10 M points as one tile against tiles.
+# --scale-only: of simplify_bench, only the scale series (refine_bench still runs).
+# Both benches get the same arguments. Sampled inputs are kept in $TMPDIR/pcm-bench-inputs
+# (730 MB for the defaults; remove it to resample). About 4 minutes besides the build on the
+# 2-core development machine (measured under a load of 3 to 4).
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
 cmake --build build --target pcm_bench pcm_refine_bench >/dev/null
-# Each exits 1 when a figure misses its target; run both, then report that.
+# Each exits non-zero when a job fails or a figure misses its target (pcm_bench: 1 and 2); run
+# both, then report that.
 status=0
 build/tests/bench/pcm_bench "$@" || status=1
 echo

@@ -7,6 +7,13 @@
 // remote >= 0.8 x in process), the time to the first output chunk, the server's peak resident
 // memory, the bytes on the wire per input point (serialized messages both ways), and checks that
 // both outputs are the same bytes.
+//
+// Then the scale series for the tiled engine (scale_series.h): 1 M, 10 M and 50 M points (or
+// --scale LIST) with --memory-limit 512M, and 10 M points as one tile against tiles.
+//
+// Usage: pcm_bench [POINTS...] [--scale POINTS,POINTS,...] [--scale-only] (bench_support.h).
+// Samples are kept in $TMPDIR/pcm-bench-inputs between runs; the rest is removed. Exits 1 when a
+// job could not run, 2 when a target was missed.
 #include <signal.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
@@ -16,17 +23,16 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "core/io/mesh_file.h"
-#include "core/io/point_file.h"
-#include "core/sampling/surface_sampler.h"
 #include "tests/bench/bench_support.h"
+#include "tests/bench/sampled_input.h"
+#include "tests/bench/scale_series.h"
 
 namespace {
 
@@ -119,90 +125,74 @@ RemoteFigures RunRemote(const std::filesystem::path& dir, const std::string& inp
   return figures;
 }
 
-bool SampleTo(const pcm::TriangleMesh& mesh, uint64_t points, const std::string& path) {
-  auto source = pcm::OpenSurfaceSampler(mesh, points, 7);
-  auto sink = pcm::OpenPlyWriter(path, pcm::PlyWriteOptions{{.normals = false}, {}});
-  if (!source.ok() || !sink.ok()) return false;
-  while (true) {
-    auto chunk = (*source)->Next();
-    if (!chunk.ok()) return false;
-    if (chunk->empty()) break;
-    pcm::PointBatch positions;
-    positions.AppendAll(*chunk);
-    if (!(*sink)->Write(positions).ok()) return false;
-  }
-  return (*sink)->Commit().ok();
-}
+struct LocalRun {
+  uint64_t n;
+  double seconds;
+};
 
-}  // namespace
+struct LocalTable {
+  std::vector<LocalRun> runs;
+  int failures = 0;  // targets missed
+};
 
-int main(int argc, char** argv) {
-  std::vector<uint64_t> sizes = {1'000'000, 10'000'000};
-  if (argc > 1) {
-    sizes.clear();
-    for (int i = 1; i < argc; ++i) sizes.push_back(std::strtoull(argv[i], nullptr, 10));
-  }
-  const std::filesystem::path dir =
-      std::filesystem::temp_directory_path() / ("pcm-bench-" + std::to_string(getpid()));
-  std::filesystem::create_directories(dir);
-  auto mesh = pcm::ReadMesh(std::string(PCM_TEST_DATA_DIR) + "/bunny.off");
-  if (!mesh.ok()) {
-    std::fprintf(stderr, "%s\n", mesh.status().ToString().c_str());
-    return 1;
-  }
+// The in-process table at each size; the outputs stay in `dir` as local-<n>.ply for the remote
+// table. Nullopt when a job could not run.
+std::optional<LocalTable> RunLocalTable(const pcm::TriangleMesh& mesh,
+                                        const std::vector<uint64_t>& sizes,
+                                        const std::filesystem::path& dir) {
+  LocalTable table;
   std::printf(
       "pcm simplify --rate 0.1 on the bunny sampled uniformly (binary PLY x y z in, "
       "binary PLY out), %ld cores; the median of %d runs, with the largest peak memory\n",
       sysconf(_SC_NPROCESSORS_ONLN), kRuns);
   std::printf("%12s %9s %14s %11s %12s %9s  %s\n", "points", "wall s", "input pts/s", "peak MB",
               "bytes/point", "rate", "targets (>= 2M pts/s, < 3 x 12 B/point)");
-  int failures = 0;
-  struct LocalRun {
-    uint64_t n;
-    double seconds;
-  };
-  std::vector<LocalRun> local_runs;
   for (uint64_t n : sizes) {
-    const std::string input = (dir / ("bunny-" + std::to_string(n) + ".ply")).string();
+    const auto input = pcm::bench::SampledBunny(mesh, n, pcm::bench::InputCacheDir());
     const std::string output = (dir / "compact.ply").string();
     const std::string json = (dir / "summary.json").string();
-    if (!SampleTo(*mesh, n, input)) {
-      std::fprintf(stderr, "could not sample %lu points to %s\n", n, input.c_str());
-      return 1;
+    if (!input.ok()) {
+      std::fprintf(stderr, "%s\n", input.status().ToString().c_str());
+      return std::nullopt;
     }
-    ::sync();  // so that writing the sample back to disk does not overlap the runs
     const ChildRun run =
-        MedianRun({PCM_BINARY, "simplify", input, output, "--rate", "0.1", "--json"}, json, kRuns);
-    std::ifstream in(json);
-    std::stringstream text;
-    text << in.rdbuf();
+        MedianRun({PCM_BINARY, "simplify", *input, output, "--rate", "0.1", "--json"}, json, kRuns);
+    const std::string text = ReadText(json);
     if (run.exit_code != 0) {
-      std::fprintf(stderr, "pcm simplify failed (%d): %s\n", run.exit_code, text.str().c_str());
-      return 1;
+      std::fprintf(stderr, "pcm simplify failed (%d): %s\n", run.exit_code, text.c_str());
+      return std::nullopt;
     }
-    const auto summary = nlohmann::json::parse(text.str());
+    const auto summary = nlohmann::json::parse(text);
     const double per_second = n / run.seconds;
     const double peak_mb = run.peak_rss_kb / 1024.0;
     const double bytes_per_point = run.peak_rss_kb * 1024.0 / n;
     const bool fast = per_second >= 2e6, small = bytes_per_point < 36;
-    failures += !fast + !small;
+    table.failures += !fast + !small;
     std::printf("%12lu %9.2f %14.0f %11.1f %12.1f %8.2f%%  %s %s\n", n, run.seconds, per_second,
                 peak_mb, bytes_per_point, 100 * summary["achieved_rate"].get<double>(),
                 fast ? "speed ok" : "SPEED BELOW TARGET",
                 small ? "memory ok" : "MEMORY ABOVE TARGET");
-    local_runs.push_back({n, run.seconds});
+    table.runs.push_back({n, run.seconds});
     std::filesystem::rename(output, dir / ("local-" + std::to_string(n) + ".ply"));
   }
+  return table;
+}
 
+// The same jobs through the server; removes the local outputs. The targets missed, or nullopt
+// when the server path could not run.
+std::optional<int> RunRemoteTable(const std::vector<LocalRun>& local_runs,
+                                  const std::filesystem::path& dir) {
+  int failures = 0;
   std::printf("\nthe same through `pcm serve` on loopback (`pcm simplify --server`)\n");
   std::printf("%12s %9s %9s %9s %13s %15s %11s  %s\n", "points", "local s", "remote s", "ratio",
               "first chunk s", "server peak MB", "wire B/pt",
               "target (ratio >= 0.8 at 10 M points)");
   for (const LocalRun& local : local_runs) {
-    const std::string input = (dir / ("bunny-" + std::to_string(local.n) + ".ply")).string();
+    const std::string input =
+        (pcm::bench::InputCacheDir() / ("bunny-" + std::to_string(local.n) + ".ply")).string();
     const std::string local_output = (dir / ("local-" + std::to_string(local.n) + ".ply")).string();
     const RemoteFigures remote = RunRemote(dir, input, local.n, local_output);
-    if (!remote.ok) return 1;
+    if (!remote.ok) return std::nullopt;
     const double ratio = local.seconds / remote.seconds;  // remote throughput / in-process
     // The target is for 10 M points. Smaller jobs pay a fixed cost that weighs more:
     // starting pcm-net with its gRPC libraries (~40 ms) and opening the channel.
@@ -216,9 +206,39 @@ int main(int argc, char** argv) {
                 : fast      ? "speed ok"
                             : "SPEED BELOW TARGET",
                 remote.identical ? ", output identical" : ", OUTPUT DIFFERS");
-    std::filesystem::remove(input);
     std::filesystem::remove(local_output);
   }
+  return failures;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const pcm::bench::BenchArgs args = pcm::bench::ParseBenchArgs(argc, argv);
+  if (!args.error.empty()) {
+    std::fprintf(stderr, "pcm_bench: %s\n", args.error.c_str());
+    return 1;
+  }
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("pcm-bench-" + std::to_string(getpid()));
+  std::filesystem::create_directories(dir);
+  auto mesh = pcm::ReadMesh(std::string(PCM_TEST_DATA_DIR) + "/bunny.off");
+  if (!mesh.ok()) {
+    std::fprintf(stderr, "%s\n", mesh.status().ToString().c_str());
+    return 1;
+  }
+  int failures = 0;
+  if (!args.scale_only) {
+    const std::optional<LocalTable> local = RunLocalTable(*mesh, args.sizes, dir);
+    const std::optional<int> remote = local ? RunRemoteTable(local->runs, dir) : std::nullopt;
+    if (!remote) {
+      std::filesystem::remove_all(dir);
+      return 1;
+    }
+    failures += local->failures + *remote;
+  }
+  failures += pcm::bench::RunScaleSeries(
+      *mesh, {.sizes = args.scale, .input_dir = pcm::bench::InputCacheDir(), .work_dir = dir});
   std::filesystem::remove_all(dir);
   return failures == 0 ? 0 : 2;
 }
