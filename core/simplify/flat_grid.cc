@@ -641,8 +641,8 @@ Result<FlatGridPlan> FlatGridPlan::Make(const Cube& root, size_t tiles, uint64_t
   return FlatGridPlan(std::move(state));
 }
 
-std::vector<uint32_t> FlatGridPlan::SelectIn(const GridTile& tile) const {
-  const State& state = *state_;
+std::vector<uint32_t> FlatGridPlan::SelectIn(const GridTile& tile) {
+  State& state = *state_;
   const GridPoints points(tile.positions, tile.leaves, tile.density);
   std::vector<uint32_t> chosen;
   if (state.all) {
@@ -652,11 +652,16 @@ std::vector<uint32_t> FlatGridPlan::SelectIn(const GridTile& tile) const {
   }
   if (state.none) return chosen;
   const Grid grid = state.grid();
+  // A single tile takes the cells the plan kept (freed when this returns, before the caller makes
+  // its output); a tile of many gathers its own.
   std::optional<TileCells> gathered;
-  if (!state.one_tile()) {
+  if (state.one_tile()) {
+    gathered = std::move(state.cells);
+    state.cells.reset();
+  } else {
     gathered = GatherTileCells(tile, grid, state.root, false, true, points.total / 8);
   }
-  const TileCells& cells = state.one_tile() ? *state.cells : *gathered;
+  const TileCells& cells = *gathered;
   const size_t count = cells.size();
   std::vector<uint32_t> kept(count, 0);
   for (size_t c = 0; c < count; ++c) {

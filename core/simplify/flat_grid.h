@@ -54,8 +54,9 @@ class FlatGridPlan {
   ~FlatGridPlan();
 
   // The chosen points of `tile` (one of those Make visited): indices into tile.positions,
-  // ascending. Thread-safe.
-  std::vector<uint32_t> SelectIn(const GridTile& tile) const;
+  // ascending. Once a tile. Thread-safe for the tiles of many; a single tile takes over the cells
+  // the plan kept for it, which are freed as it returns.
+  std::vector<uint32_t> SelectIn(const GridTile& tile);
 
   struct State;
 

@@ -422,7 +422,7 @@ struct SelectionInputs {
   std::span<const uint8_t> density;
 };
 
-PointBatch SelectTilePoints(const SelectionInputs& in, const FlatGridPlan& grid_plan) {
+PointBatch SelectTilePoints(const SelectionInputs& in, FlatGridPlan& grid_plan) {
   const auto leaves = in.sorted.leaves();
   const auto positions = in.sorted.points.positions();
   const std::vector<uint32_t> chosen =
@@ -722,7 +722,7 @@ Result<SimplifyStats> SimplifyTiled(SimplifyTiles& tiles, const SimplifyOptions&
     }
     return Status::Ok();
   };
-  PCM_ASSIGN_OR_RETURN(const FlatGridPlan grid,
+  PCM_ASSIGN_OR_RETURN(FlatGridPlan grid,
                        FlatGridPlan::Make(root, n, flat_budget, for_each_grid_tile));
 
   // Pass 3: each tile's points, emitted in tile order as soon as they are made.
