@@ -19,6 +19,7 @@
 #include "core/simplify/tile_analysis.h"
 #include "core/simplify/tile_keeper.h"
 #include "core/tiles/tile_flow.h"
+#include "core/tiles/tile_passes.h"
 
 namespace pcm {
 namespace {
@@ -530,37 +531,6 @@ Status CheckTiles(const SimplifyTiles& tiles, uint64_t least) {
   return Status::Ok();
 }
 
-// Runs body(t) for every tile, at most `in_flight` at once, each tile's inner loops isolated so
-// that a thread waiting in them never starts another tile; the first error in tile order.
-// Reports `phase` with the tiles done, one report at a time.
-template <typename Body>
-Status ForEachTile(size_t tiles, size_t in_flight, const JobContext& context, Phase phase,
-                   Body body) {
-  std::vector<Status> statuses(tiles);
-  std::atomic<size_t> next{0};
-  std::atomic<bool> failed{false};
-  std::mutex report;
-  size_t done = 0;
-  context.Report(phase, 0, tiles);
-  auto worker = [&] {
-    for (size_t t; (t = next.fetch_add(1)) < tiles;) {
-      if (failed.load() || context.IsCancelled()) return;
-      tbb::this_task_arena::isolate([&] { statuses[t] = body(t); });
-      if (!statuses[t].ok()) failed.store(true);
-      const std::lock_guard<std::mutex> lock(report);
-      context.Report(phase, ++done, tiles);
-    }
-  };
-  tbb::task_group group;
-  for (size_t w = 0; w < std::min(tiles, in_flight); ++w) group.run(worker);
-  group.wait();
-  for (Status& s : statuses) {
-    if (!s.ok()) return s;
-  }
-  if (context.IsCancelled()) return CancelledError("simplify cancelled");
-  return Status::Ok();
-}
-
 // The whole cloud as the one tile.
 class WholeCloud final : public SimplifyTiles {
  public:
@@ -637,8 +607,8 @@ Result<SimplifyStats> SimplifyTiled(SimplifyTiles& tiles, const SimplifyOptions&
 
   // Pass 1: each tile's subtree, its points in leaf order.
   auto start = Clock::now();
-  PCM_RETURN_IF_ERROR(
-      ForEachTile(n, run.max_in_flight, context, Phase::kBuild, [&](size_t t) -> Status {
+  PCM_RETURN_IF_ERROR(ForEachTile(
+      n, run.max_in_flight, context, Phase::kBuild, "simplify", [&](size_t t) -> Status {
         PCM_ASSIGN_OR_RETURN(PointBatch points, tiles.Read(t));
         if (points.size() != tiles.points(t)) {
           return DataLossError("tile " + std::to_string(t) + " read " +
@@ -658,8 +628,8 @@ Result<SimplifyStats> SimplifyTiled(SimplifyTiles& tiles, const SimplifyOptions&
   start = Clock::now();
   std::vector<TileGlobals> globals(n);
   std::atomic<uint64_t> leaves{0};
-  PCM_RETURN_IF_ERROR(
-      ForEachTile(n, run.max_in_flight, context, Phase::kAnalyze, [&](size_t t) -> Status {
+  PCM_RETURN_IF_ERROR(ForEachTile(
+      n, run.max_in_flight, context, Phase::kAnalyze, "simplify", [&](size_t t) -> Status {
         PCM_ASSIGN_OR_RETURN(const auto sorted, keeper.Sorted(t));
         const auto own_leaves = static_cast<uint32_t>(sorted->leaves().size());
         TileAnalysis analysis;

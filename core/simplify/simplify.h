@@ -17,6 +17,7 @@
 #include "core/geometry/point_batch.h"
 #include "core/octree/octree.h"
 #include "core/simplify/leaf_selection.h"
+#include "core/tiles/cloud_tiles.h"
 
 namespace pcm {
 
@@ -78,38 +79,11 @@ LeafClasses ClassifyLeaves(const PointBatch& cloud, const Octree& octree,
 Result<SimplifyResult> Simplify(PointBatch cloud, const SimplifyOptions& options,
                                 const JobContext& context = {});
 
-// A cloud cut into tiles (core/tiles): nodes of one octree over root(), in Morton order, holding
-// every point once. Each tile's parent node holds more than kOrientationBlockPoints (4096) and
-// more than a leaf's capacity of points, so a tile's leaves and orientation blocks are the whole
-// cloud's there: PlanTiles with a budget of at least 4096 gives such tiles.
-class SimplifyTiles {
- public:
-  virtual ~SimplifyTiles() = default;
-  virtual const Cube& root() const = 0;
-  virtual size_t tiles() const = 0;
-  virtual NodeKey key(size_t tile) const = 0;
-  virtual uint64_t points(size_t tile) const = 0;
-  // The tile's points, positions at least, in any order. Called once a tile, from any thread;
-  // thread-safe for distinct tiles.
-  virtual Result<PointBatch> Read(size_t tile) = 0;
-};
-
-// Where SimplifyTiled keeps each tile between its passes, so that only the tiles in flight are in
-// memory: named byte blobs per tile (the tiled engine's work directory).
-class TileScratch {
- public:
-  virtual ~TileScratch() = default;
-  // Replaces blob `name` of `tile`. Errors name the file (RESOURCE_EXHAUSTED for a full disk).
-  virtual Status Write(size_t tile, const char* name, std::span<const uint8_t> bytes) = 0;
-  // Up to `bytes` bytes of the blob from `offset` (fewer at its end; all of it for ~0).
-  virtual Result<std::vector<uint8_t>> Read(size_t tile, const char* name, uint64_t offset,
-                                            uint64_t bytes) const = 0;
-  // Exactly into.size() bytes of the blob from `offset` into the caller's buffer (DATA_LOSS when
-  // the blob ends first), for passes that read every tile again into one buffer.
-  virtual Status ReadInto(size_t tile, const char* name, uint64_t offset,
-                          std::span<uint8_t> into) const = 0;
-  virtual void Remove(size_t tile, const char* name) = 0;
-};
+// A cloud cut into tiles (core/tiles/cloud_tiles.h). Each tile's parent node must hold more than
+// kOrientationBlockPoints (4096) and more than a leaf's capacity of points, so a tile's leaves and
+// orientation blocks are the whole cloud's there: PlanTiles with a budget of at least 4096 gives
+// such tiles.
+using SimplifyTiles = CloudTiles;
 
 struct TiledRunOptions {
   // Tiles held in memory at once by each pass (>= 1): it bounds the memory besides the per-leaf

@@ -7,12 +7,12 @@
 #include <utility>
 #include <vector>
 
+#include "core/tiles/spill_file.h"
 #include "core/tiles/tile_records.h"
 
 namespace pcm {
 namespace {
 
-constexpr size_t kSpillBufferBytes = size_t{4} << 20;
 constexpr const char* kSpillName = "spill.pts";
 
 std::string Points(uint64_t n) { return std::to_string(n) + (n == 1 ? " point" : " points"); }
@@ -48,88 +48,6 @@ class Throttle {
   uint64_t next_ = 0;
 };
 
-// The spill run of pass 1: records appended through a large buffer, read back in ranges, and
-// removed on every path out.
-class SpillFile {
- public:
-  SpillFile(TileStorage& storage, std::filesystem::path path, Attributes attributes)
-      : storage_(storage),
-        path_(std::move(path)),
-        attributes_(attributes),
-        record_bytes_(tiles_internal::RecordBytes(attributes)),
-        buffer_records_(std::max<size_t>(1, kSpillBufferBytes / record_bytes_)) {
-    // The job's directory should be fresh; a stale run there would be appended to.
-    storage_.Remove(path_);
-    buffer_.reserve(buffer_records_ * record_bytes_);
-  }
-  SpillFile(const SpillFile&) = delete;
-  SpillFile& operator=(const SpillFile&) = delete;
-  ~SpillFile() { Remove(); }
-
-  const std::filesystem::path& path() const { return path_; }
-  uint64_t points() const { return points_; }
-  uint64_t bytes() const { return points_ * record_bytes_; }
-
-  // REQUIRES: chunk carries the attributes.
-  Status Add(const PointBatch& chunk) {
-    for (size_t begin = 0; begin < chunk.size();) {
-      const size_t room = buffer_records_ - buffer_.size() / record_bytes_;
-      const size_t end = std::min(chunk.size(), begin + room);
-      tiles_internal::EncodeRecords(chunk, begin, end, attributes_, buffer_);
-      begin = end;
-      if (buffer_.size() >= buffer_records_ * record_bytes_) PCM_RETURN_IF_ERROR(WriteBuffer());
-    }
-    points_ += chunk.size();
-    return Status::Ok();
-  }
-  // Writes what the buffer holds; then the run can be read back.
-  Status Finish() {
-    PCM_RETURN_IF_ERROR(WriteBuffer());
-    std::vector<uint8_t>().swap(buffer_);
-    return Status::Ok();
-  }
-
-  // Replaces `points` with points [first, first + n) of the run. REQUIRES: Finish().
-  Status ReadBack(uint64_t first, size_t n, PointBatch& points) const {
-    const uint64_t offset = first * record_bytes_;
-    PCM_ASSIGN_OR_RETURN(std::vector<uint8_t> bytes,
-                         storage_.ReadRange(path_, offset, n * record_bytes_));
-    if (bytes.size() != n * record_bytes_) {
-      return DataLossError(path_.string() + ": " + std::to_string(bytes.size()) +
-                           " bytes from byte " + std::to_string(offset) + ", expected " +
-                           std::to_string(n * record_bytes_) + " (points " + std::to_string(first) +
-                           " to " + std::to_string(first + n) + " of " + std::to_string(points_) +
-                           ")");
-    }
-    tiles_internal::DecodeRecords(bytes, attributes_, points);
-    return Status::Ok();
-  }
-
-  void Remove() {
-    if (!created_) return;
-    storage_.Remove(path_);
-    created_ = false;
-  }
-
- private:
-  Status WriteBuffer() {
-    if (buffer_.empty()) return Status::Ok();
-    created_ = true;  // before the write: one that fails part way may leave bytes behind
-    const Status status = storage_.Append(path_, buffer_);
-    buffer_.clear();
-    return status;
-  }
-
-  TileStorage& storage_;
-  std::filesystem::path path_;
-  Attributes attributes_;
-  size_t record_bytes_;
-  size_t buffer_records_;
-  std::vector<uint8_t> buffer_;
-  uint64_t points_ = 0;
-  bool created_ = false;
-};
-
 }  // namespace
 
 // BuildTileSet's state across its passes.
@@ -155,7 +73,7 @@ class TileSetBuilder {
     PCM_RETURN_IF_ERROR(SpillRest(spill, spill_progress));
     PCM_RETURN_IF_ERROR(CheckCloud());
     set_.info_ = source_.info();
-    set_.root_ = Cube::Around(set_.box_, options_.margin);
+    set_.root_ = options_.RootAround(set_.box_);
     PCM_ASSIGN_OR_RETURN(set_.plan_, Partition(spill));
     const size_t tiles = set_.plan_.tiles.size();
     auto files = std::make_unique<TileFiles>(storage_, options_.work_dir, tiles, set_.attributes_,
@@ -209,7 +127,7 @@ class TileSetBuilder {
     progress.Finish(set_.points_);
     PCM_RETURN_IF_ERROR(CheckCloud());
     set_.info_ = source_.info();
-    set_.root_ = Cube::Around(set_.box_, options_.margin);
+    set_.root_ = options_.RootAround(set_.box_);
     set_.plan_.count_level = 0;
     set_.plan_.tiles = {Tile{NodeKey(), set_.points_}};
     set_.in_memory_ = std::move(held_);
@@ -306,6 +224,10 @@ Result<TileSet> BuildTileSet(PointSource& source, TileStorage& storage,
                              const TileSetOptions& options, const JobContext& context) {
   if (options.tile_budget < 1) return InvalidArgumentError("tile_budget is 0, must be >= 1");
   if (options.chunk_points < 1) return InvalidArgumentError("chunk_points is 0, must be >= 1");
+  if (!(options.root_shift >= 0) || !std::isfinite(options.root_shift)) {
+    return InvalidArgumentError("root shift is " + std::to_string(options.root_shift) +
+                                ": it must be finite and at least 0");
+  }
   if (!(options.margin >= 0) || !std::isfinite(options.margin)) {
     return InvalidArgumentError("margin is " + std::to_string(options.margin) +
                                 ", must be finite and >= 0");

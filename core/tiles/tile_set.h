@@ -46,6 +46,18 @@ struct TileSetOptions {
   size_t chunk_points = size_t{1} << 16;
   // The root cube's margin (Cube::Around); the global octree's default.
   double margin = OctreeOptions{}.margin;
+  // The root cube moved down by this on every axis and grown as much (refinement's shifted
+  // rounds, core/refine/refine_round.h); >= 0.
+  double root_shift = 0;
+  // Cube::Around(box, margin), shifted.
+  Cube RootAround(const Box3f& box) const {
+    Cube cube = Cube::Around(box, margin);
+    if (root_shift > 0) {
+      cube.min -= Vec3d::Constant(root_shift);
+      cube.side += root_shift;
+    }
+    return cube;
+  }
 };
 
 // The tiles of one cloud. Move-only. Its files are removed when it is destroyed.
@@ -57,7 +69,7 @@ class TileSet {
   TileSet& operator=(const TileSet&) = delete;
   ~TileSet() = default;
 
-  // The global octree's root cube: Cube::Around(box(), margin).
+  // The global octree's root cube: options' RootAround(box()).
   const Cube& root() const { return root_; }
   // The source's info as it was after the source ended (origin final).
   const CloudInfo& info() const { return info_; }

@@ -1,0 +1,109 @@
+#include "core/tiles/spill_file.h"
+
+#include <algorithm>
+#include <string>
+#include <utility>
+
+#include "core/tiles/tile_records.h"
+
+namespace pcm {
+namespace {
+
+constexpr size_t kSpillBufferBytes = size_t{4} << 20;
+
+class SpillSource final : public PointSource {
+ public:
+  SpillSource(std::vector<const SpillFile*> runs, CloudInfo info, size_t chunk_points)
+      : runs_(std::move(runs)),
+        info_(std::move(info)),
+        chunk_points_(std::max<size_t>(1, chunk_points)) {
+    uint64_t points = 0;
+    for (const SpillFile* run : runs_) points += run->points();
+    info_.point_count = points;
+    if (!runs_.empty()) info_.attributes = runs_.front()->attributes();
+  }
+  const CloudInfo& info() const override { return info_; }
+  Result<PointBatch> Next() override {
+    while (run_ < runs_.size() && next_ >= runs_[run_]->points()) ++run_, next_ = 0;
+    PointBatch chunk(info_.attributes);
+    if (run_ == runs_.size()) return chunk;
+    const SpillFile& run = *runs_[run_];
+    const size_t n = static_cast<size_t>(std::min<uint64_t>(chunk_points_, run.points() - next_));
+    PCM_RETURN_IF_ERROR(run.ReadBack(next_, n, chunk));
+    next_ += n;
+    return chunk;
+  }
+
+ private:
+  std::vector<const SpillFile*> runs_;
+  CloudInfo info_;
+  size_t chunk_points_;
+  size_t run_ = 0;
+  uint64_t next_ = 0;
+};
+
+}  // namespace
+
+SpillFile::SpillFile(TileStorage& storage, std::filesystem::path path, Attributes attributes)
+    : storage_(storage),
+      path_(std::move(path)),
+      attributes_(attributes),
+      record_bytes_(tiles_internal::RecordBytes(attributes)),
+      buffer_records_(std::max<size_t>(1, kSpillBufferBytes / record_bytes_)) {
+  storage_.Remove(path_);
+  buffer_.reserve(buffer_records_ * record_bytes_);
+}
+
+Status SpillFile::Add(const PointBatch& chunk) {
+  for (size_t begin = 0; begin < chunk.size();) {
+    const size_t room = buffer_records_ - buffer_.size() / record_bytes_;
+    const size_t end = std::min(chunk.size(), begin + room);
+    tiles_internal::EncodeRecords(chunk, begin, end, attributes_, buffer_);
+    begin = end;
+    if (buffer_.size() >= buffer_records_ * record_bytes_) PCM_RETURN_IF_ERROR(WriteBuffer());
+  }
+  points_ += chunk.size();
+  return Status::Ok();
+}
+
+Status SpillFile::Finish() {
+  PCM_RETURN_IF_ERROR(WriteBuffer());
+  std::vector<uint8_t>().swap(buffer_);
+  return Status::Ok();
+}
+
+Status SpillFile::ReadBack(uint64_t first, size_t n, PointBatch& points) const {
+  const uint64_t offset = first * record_bytes_;
+  PCM_ASSIGN_OR_RETURN(std::vector<uint8_t> bytes,
+                       storage_.ReadRange(path_, offset, n * record_bytes_));
+  if (bytes.size() != n * record_bytes_) {
+    return DataLossError(path_.string() + ": " + std::to_string(bytes.size()) +
+                         " bytes from byte " + std::to_string(offset) + ", expected " +
+                         std::to_string(n * record_bytes_) + " (points " + std::to_string(first) +
+                         " to " + std::to_string(first + n) + " of " + std::to_string(points_) +
+                         ")");
+  }
+  tiles_internal::DecodeRecords(bytes, attributes_, points);
+  return Status::Ok();
+}
+
+void SpillFile::Remove() {
+  if (!created_) return;
+  storage_.Remove(path_);
+  created_ = false;
+}
+
+Status SpillFile::WriteBuffer() {
+  if (buffer_.empty()) return Status::Ok();
+  created_ = true;  // before the write: one that fails part way may leave bytes behind
+  const Status status = storage_.Append(path_, buffer_);
+  buffer_.clear();
+  return status;
+}
+
+std::unique_ptr<PointSource> ReadSpills(std::vector<const SpillFile*> runs, CloudInfo info,
+                                        size_t chunk_points) {
+  return std::make_unique<SpillSource>(std::move(runs), std::move(info), chunk_points);
+}
+
+}  // namespace pcm
