@@ -33,7 +33,8 @@ pcm_library(pcm_simplify SOURCES simplify/budget.cc simplify/flat_grid.cc simpli
             simplify/simplify.cc
             DEPS pcm_features pcm_tiles TBB::tbb)
 pcm_library(pcm_refine SOURCES refine/fan.cc refine/local_surface.cc refine/loop_rules.cc
-            refine/refine.cc DEPS pcm_octree TBB::tbb)
+            refine/refine.cc refine/refine_round.cc refine/tiled_refine.cc
+            DEPS pcm_tiles TBB::tbb)
 pcm_library(pcm_pipeline SOURCES pipeline/engine.cc pipeline/job_io.cc pipeline/refine_job.cc
             pipeline/simplify_job.cc pipeline/tile_adapters.cc
             DEPS pcm_simplify pcm_refine pcm_tiles pcm_io)
