@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include "client/summary.h"
+#include "core/base/byte_size.h"
 
 namespace pcm::client {
 
@@ -34,6 +35,8 @@ nlohmann::json RefineJson(const RefineJobSummary& summary) {
         {"refine", s.seconds},
         {"write", summary.seconds_write},
         {"total", summary.seconds_total}}},
+      {"tiles", summary.tiles},
+      {"peak_disk_bytes", summary.peak_disk_bytes},
       {"output_points_per_second",
        summary.seconds_total > 0 ? s.output_points / summary.seconds_total : 0.0},
   };
@@ -56,6 +59,10 @@ std::string RefineText(const RefineJobSummary& summary) {
       "  shape          box extent change {:+.3f} % (largest axis); new points moved {:.2e} of "
       "the diagonal onto the surface\n",
       100 * s.extent_change, s.mean_projection);
+  if (summary.tiles > 1) {
+    text += fmt::format("  tiles          up to {} a round, peak disk {}\n", Grouped(summary.tiles),
+                        FormatByteSize(summary.peak_disk_bytes));
+  }
   const double rate = summary.seconds_total > 0 ? s.output_points / summary.seconds_total : 0;
   text += fmt::format(
       "  time           {:.2f} s (read {:.2f}, refine {:.2f}, write {:.2f}): {} output "

@@ -326,6 +326,8 @@ v1::RefineSummary ToProto(const RefineJobSummary& summary) {
   t->set_refine(s.seconds);
   t->set_write(summary.seconds_write);
   t->set_total(summary.seconds_total);
+  out.set_tiles(summary.tiles);
+  out.set_peak_disk_bytes(summary.peak_disk_bytes);
   return out;
 }
 
@@ -351,6 +353,8 @@ RefineJobSummary FromProto(const v1::RefineSummary& in) {
   s.seconds = in.seconds().refine();
   out.seconds_write = in.seconds().write();
   out.seconds_total = in.seconds().total();
+  out.tiles = std::max<uint64_t>(1, in.tiles());
+  out.peak_disk_bytes = in.peak_disk_bytes();
   return out;
 }
 

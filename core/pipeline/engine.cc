@@ -28,6 +28,12 @@ constexpr uint64_t kBytesPerCloudPoint = 4;
 constexpr uint64_t kBytesPerTilePoint = 64;
 // Per point of a cloud simplified whole in memory (measured: 34 at 1 M points, 24 at 10 M).
 constexpr uint64_t kBytesPerWholePoint = 40;
+// Per output point of a cloud refined whole in memory (measured: 68 at 10 M points).
+constexpr uint64_t kRefineBytesPerWholePoint = 72;
+// Per point of a refinement tile in flight: its points and two rings of leaves around them
+// (25 bytes each), their fans (40) and fitted surfaces (24), the spokes' lengths and the new
+// points (up to 3 a point, 25 bytes each), with margin.
+constexpr uint64_t kRefineBytesPerTilePoint = 320;
 
 }  // namespace
 
@@ -61,7 +67,26 @@ MemoryPlan MemoryPlanFor(const EngineOptions& options, uint64_t points, int thre
   return plan;
 }
 
-uint64_t RefineMemoryFor(uint64_t points) { return kFixedBytes + points * 72; }
+uint64_t RefineMemoryFor(uint64_t points) {
+  return kFixedBytes + points * kRefineBytesPerWholePoint;
+}
+
+MemoryPlan RefinePlanFor(const EngineOptions& options, uint64_t target_points, int threads) {
+  MemoryPlan plan = MemoryPlanFor(options, 0, threads);
+  const uint64_t held =
+      kFixedBytes + plan.distribute_buffer_bytes + target_points * kBytesPerCloudPoint;
+  const uint64_t for_tiles =
+      options.memory_limit > held ? options.memory_limit - held : options.memory_limit / 4;
+  const uint64_t whole = options.memory_limit > kFixedBytes
+                             ? (options.memory_limit - kFixedBytes) / kRefineBytesPerWholePoint
+                             : 0;
+  plan.in_memory_points = options.tile_budget > 0 ? std::min(options.tile_budget, whole) : whole;
+  plan.tile_budget = options.tile_budget > 0
+                         ? options.tile_budget
+                         : for_tiles / (kRefineBytesPerTilePoint * plan.tiles_in_flight);
+  plan.tile_budget = std::max<uint64_t>(plan.tile_budget, 4096);
+  return plan;
+}
 
 std::filesystem::path WorkDirParent(const EngineOptions& options) {
   if (!options.work_dir.empty()) return options.work_dir;

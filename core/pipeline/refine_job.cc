@@ -4,8 +4,11 @@
 
 #include <tbb/task_arena.h>
 
-#include "core/base/byte_size.h"
 #include "core/pipeline/job_io.h"
+#include "core/pipeline/tile_adapters.h"
+#include "core/refine/tiled_refine.h"
+#include "core/tiles/spill_file.h"
+#include "core/tiles/tile_set.h"
 
 namespace pcm {
 
@@ -40,18 +43,182 @@ std::vector<std::string> RefineHeaderComments(const RefineOptions& options, uint
 
 namespace {
 
-// Refinement runs as one tile, in memory: RESOURCE_EXHAUSTED when the output it asks for would not
-// fit the job's memory limit.
-Status CheckRefineMemory(const RefineOptions& options, uint64_t input_points,
-                         const EngineOptions& engine) {
-  const Result<uint64_t> target = RefineTarget(options, input_points);
-  if (!target.ok()) return Status::Ok();  // Refine reports it
-  const uint64_t needed = RefineMemoryFor(*target);
-  if (needed <= engine.memory_limit) return Status::Ok();
-  return ResourceExhaustedError(
-      "refining to " + std::to_string(*target) + " points needs about " + FormatByteSize(needed) +
-      " but the memory limit is " + FormatByteSize(engine.memory_limit) +
-      ": raise --memory-limit or ask for fewer points (refinement runs as one tile in memory)");
+constexpr uint64_t kTaggedRecordBytes = 25;  // a tile file's point with normal and feature
+
+// The input as one batch of `attributes`, whatever the tile set holds it as (in memory, one tile).
+Result<PointBatch> WholeCloudOf(TileSet& set) {
+  PCM_ASSIGN_OR_RETURN(PointBatch cloud, set.Read(0));
+  set.Release(0);
+  return cloud;
+}
+
+// Writes every chunk `source` delivers to the sink.
+Status CopyAll(PointSource& source, PointSink& sink, const JobContext& context) {
+  uint64_t written = 0;
+  for (;;) {
+    PCM_ASSIGN_OR_RETURN(PointBatch chunk, source.Next());
+    if (chunk.empty()) return Status::Ok();
+    if (context.IsCancelled()) return CancelledError("refine cancelled while writing");
+    PCM_RETURN_IF_ERROR(sink.Write(chunk));
+    written += chunk.size();
+    context.Report(Phase::kWrite, written, 0);
+  }
+}
+
+// A batch as a source, for tiling a cloud that was read whole.
+class BatchSource final : public PointSource {
+ public:
+  BatchSource(PointBatch batch, CloudInfo info) : batch_(std::move(batch)), info_(std::move(info)) {
+    info_.attributes = batch_.attributes();
+    info_.point_count = batch_.size();
+  }
+  const CloudInfo& info() const override { return info_; }
+  Result<PointBatch> Next() override {
+    PointBatch chunk(batch_.attributes());
+    if (delivered_) return chunk;
+    delivered_ = true;
+    return std::move(batch_);
+  }
+
+ private:
+  PointBatch batch_;
+  CloudInfo info_;
+  bool delivered_ = false;
+};
+
+// The job once it knows where its files go: the input cut into tiles; refined whole in memory
+// when the output it asks for fits, else round after round in tiles (core/refine/
+// tiled_refine.h), each round's output spilled tile by tile (the tiles' points, then their new
+// points) as the next round's input, and the last round's copied to the sink.
+Result<RefineStats> RefineInTiles(PointSource& source, const RefineOptions& options,
+                                  const std::filesystem::path& dir, TileStorage& storage,
+                                  const EngineOptions& engine, const SinkFactory& open_sink,
+                                  const JobContext& context, RefineJobSummary& summary) {
+  const auto start = Clock::now();
+  const Attributes tagged{.normals = true, .features = true};
+  const std::optional<uint64_t> declared = source.info().point_count;
+  uint64_t expected = 0;  // the target, when the input's count is declared
+  if (declared) {
+    if (const Result<uint64_t> target = RefineTarget(options, *declared); target.ok()) {
+      expected = *target;
+    }
+  }
+  MemoryPlan plan = RefinePlanFor(engine, expected, context.threads);
+  TileSetOptions tiling;
+  tiling.work_dir = dir;
+  tiling.tile_budget = plan.tile_budget;
+  tiling.in_memory_points = std::max(plan.in_memory_points, plan.tile_budget);
+  tiling.distribute_buffer_bytes = plan.distribute_buffer_bytes;
+  tiling.attributes = tagged;
+  tiling.margin = 1e-3;  // refinement's round cube (RefineRoundTiled)
+  PCM_ASSIGN_OR_RETURN(TileSet first, BuildTileSet(source, storage, tiling, context));
+  summary.seconds_read = SecondsSince(start);
+  const uint64_t input_points = first.points();
+  PCM_ASSIGN_OR_RETURN(const uint64_t target, RefineTarget(options, input_points));
+  const CloudInfo info = first.info();
+  auto open = [&]() {
+    return open_sink(
+        {RefineHeaderComments(options, input_points, options.original_points), info.origin});
+  };
+  plan = RefinePlanFor(engine, target, context.threads);
+  std::optional<TileSet> set;
+  if (first.in_memory()) {
+    PCM_ASSIGN_OR_RETURN(PointBatch cloud, WholeCloudOf(first));
+    if (target <= plan.in_memory_points) {
+      PCM_ASSIGN_OR_RETURN(RefineResult result, Refine(std::move(cloud), options, context));
+      const auto write_start = Clock::now();
+      PCM_ASSIGN_OR_RETURN(std::unique_ptr<PointSink> sink, open());
+      PCM_RETURN_IF_ERROR(pipeline_internal::WriteAll(result.points, *sink, context));
+      summary.seconds_write = SecondsSince(write_start);
+      return result.stats;
+    }
+    BatchSource whole(std::move(cloud), info);
+    tiling.tile_budget = plan.tile_budget;
+    tiling.in_memory_points = plan.tile_budget;
+    PCM_ASSIGN_OR_RETURN(set, BuildTileSet(whole, storage, tiling, context));
+  } else {
+    set = std::move(first);
+  }
+
+  const auto refine_start = Clock::now();
+  RefineStats stats;
+  stats.input_points = input_points;
+  stats.target_points = target;
+  stats.input_extent = set->box().Extent().cast<double>();
+  Box3f box = set->box();
+  uint64_t points = input_points;
+  double leaf_side = 0, moved_sum = 0;
+  std::unique_ptr<SpillFile> kept, added;  // the last round's output
+  std::unique_ptr<PointSource> next;       // ... read back
+  uint64_t spilled_before = 0;             // its bytes
+  for (int round = 0; round < options.max_rounds && points < target; ++round) {
+    if (!set) {
+      tiling.root_shift = RefineRoundShift(leaf_side);
+      tiling.tile_budget = plan.tile_budget;
+      tiling.in_memory_points = plan.tile_budget;
+      PCM_ASSIGN_OR_RETURN(set, BuildTileSet(*next, storage, tiling, context));
+      next.reset();
+      spilled_before = kept->bytes() + added->bytes();
+    }
+    summary.tiles = std::max(summary.tiles, set->tiles());
+    const std::string prefix = "round-" + std::to_string(round);
+    auto round_kept = std::make_unique<SpillFile>(storage, dir / (prefix + "-points.pts"), tagged);
+    auto round_added = std::make_unique<SpillFile>(storage, dir / (prefix + "-added.pts"), tagged);
+    kept.reset();
+    added.reset();
+    pipeline_internal::TileSetTiles tiles(*set);
+    pipeline_internal::FileScratch scratch(storage, dir);
+    uint64_t made = 0;
+    PCM_ASSIGN_OR_RETURN(
+        const TiledRound result,
+        RefineRoundTiled(
+            tiles, target - points, options,
+            [&](size_t, PointBatch&& tile_points, PointBatch&& tile_added) -> Status {
+              PCM_RETURN_IF_ERROR(round_kept->Add(tile_points));
+              PCM_RETURN_IF_ERROR(round_added->Add(tile_added));
+              made += tile_added.size();
+              context.Report(Phase::kRefine, points + made, target);
+              return Status::Ok();
+            },
+            context, TiledRoundOptions{plan.tiles_in_flight, &scratch}));
+    PCM_RETURN_IF_ERROR(round_kept->Finish());
+    PCM_RETURN_IF_ERROR(round_added->Finish());
+    // The round's tiles, its scratch and its output at once; before, the last round's output
+    // while the tiles were made.
+    const uint64_t tile_bytes = set->in_memory() ? 0 : set->points() * kTaggedRecordBytes;
+    summary.peak_disk_bytes =
+        std::max({summary.peak_disk_bytes, spilled_before + set->peak_bytes_on_disk(),
+                  tile_bytes + scratch.peak_bytes() + round_kept->bytes() + round_added->bytes()});
+    set.reset();
+    kept = std::move(round_kept);
+    added = std::move(round_added);
+    stats.rounds.push_back(result.round);
+    for (int f = 0; f < kFeatureCount; ++f) stats.added_by_feature[f] += result.added_by_feature[f];
+    moved_sum += result.moved_sum;
+    points += result.round.added;
+    box = result.box;
+    leaf_side = result.leaf_side;
+    next = ReadSpills({kept.get(), added.get()}, info);
+    if (result.round.added == 0) break;
+  }
+  CompleteRefineStats(stats, box.Extent().cast<double>(), moved_sum);
+  stats.seconds = SecondsSince(refine_start);
+
+  const auto write_start = Clock::now();
+  PCM_ASSIGN_OR_RETURN(std::unique_ptr<PointSink> sink, open());
+  if (next) {
+    PCM_RETURN_IF_ERROR(CopyAll(*next, *sink, context));
+  } else {
+    // No round ran (the target is the input): the input's points, tile by tile.
+    for (size_t t = 0; t < set->tiles(); ++t) {
+      PCM_ASSIGN_OR_RETURN(const PointBatch tile, set->Read(t));
+      set->Release(t);
+      PCM_RETURN_IF_ERROR(sink->Write(tile));
+    }
+  }
+  PCM_RETURN_IF_ERROR(sink->Commit());
+  summary.seconds_write = SecondsSince(write_start);
+  return stats;
 }
 
 }  // namespace
@@ -73,31 +240,22 @@ Result<RefineJobSummary> RunRefineJob(PointSource& source, const SinkFactory& op
       }
     }
   }
-  const Attributes attributes = source.info().attributes;
-  if (!attributes.normals) {
+  if (!source.info().attributes.normals) {
     return FailedPreconditionError(
         "the input has no normals (nx ny nz): refine needs the oriented normals pcm simplify "
         "writes; run `pcm simplify IN OUT --rate 1` to add them");
   }
   if (const auto declared = source.info().point_count) {
-    PCM_RETURN_IF_ERROR(CheckRefineMemory(options, *declared, engine));
+    PCM_RETURN_IF_ERROR(RefineTarget(options, *declared).status());
   }
   tbb::task_arena arena(context.threads > 0 ? context.threads : tbb::task_arena::automatic);
   Result<RefineJobSummary> outcome = arena.execute([&]() -> Result<RefineJobSummary> {
-    auto start = Clock::now();
-    PCM_ASSIGN_OR_RETURN(PointBatch cloud, pipeline_internal::ReadAll(source, attributes, context));
-    summary.seconds_read = SecondsSince(start);
-    const uint64_t input_points = cloud.size();
-    PCM_RETURN_IF_ERROR(CheckRefineMemory(options, input_points, engine));
-    PCM_ASSIGN_OR_RETURN(RefineResult result, Refine(std::move(cloud), options, context));
-    summary.stats = result.stats;
-    start = Clock::now();
-    PCM_ASSIGN_OR_RETURN(
-        std::unique_ptr<PointSink> sink,
-        open_sink({RefineHeaderComments(options, input_points, options.original_points),
-                   source.info().origin}));
-    PCM_RETURN_IF_ERROR(pipeline_internal::WriteAll(result.points, *sink, context));
-    summary.seconds_write = SecondsSince(start);
+    PCM_ASSIGN_OR_RETURN(const JobDirectory dir, JobDirectory::Create(WorkDirParent(engine)));
+    std::unique_ptr<TileStorage> local;
+    TileStorage* storage = engine.storage;
+    if (storage == nullptr) storage = (local = LocalTileStorage()).get();
+    PCM_ASSIGN_OR_RETURN(summary.stats, RefineInTiles(source, options, dir.path(), *storage, engine,
+                                                      open_sink, context, summary));
     return summary;
   });
   if (outcome.ok()) outcome->seconds_total = SecondsSince(job_start);

@@ -17,6 +17,8 @@ namespace pcm {
 struct RefineJobSummary {
   RefineStats stats;
   std::string input_format;
+  size_t tiles = 1;  // the most tiles a round was cut into; 1 when refined whole in memory
+  uint64_t peak_disk_bytes = 0;  // about the most the job's files held at once
   double seconds_read = 0;
   double seconds_write = 0;
   double seconds_total = 0;
@@ -26,11 +28,14 @@ struct RefineJobSummary {
 std::vector<std::string> RefineHeaderComments(const RefineOptions& options, uint64_t input_points,
                                               std::optional<uint64_t> original_points);
 
-// Reads `source` whole, refines it and writes the result through the sink, committing it only
-// on success. The options' original point count, when not set, comes from the source's
-// "pcm original_points" header comment. The output does not depend on `context.threads`.
-// Refinement runs as one tile in memory: RESOURCE_EXHAUSTED, before reading the input when its
-// count is declared, when the output asked for would not fit engine.memory_limit.
+// Refines `source` and writes the result through the sink, committing it only on success. The
+// options' original point count, when not set, comes from the source's "pcm original_points"
+// header comment. An output that fits engine.memory_limit is refined whole in memory; a larger
+// one round by round in tiles on disk under engine.work_dir (RefineRoundTiled), with the same
+// bytes. The output does not depend on `context.threads` or on the tiling (except when the
+// target is the input's count: then the input is copied, in tile order when it was tiled).
+// Errors: the source's; INVALID_ARGUMENT for bad options; RESOURCE_EXHAUSTED naming the file for
+// a full disk; CANCELLED. The job's files are removed however it ends.
 Result<RefineJobSummary> RunRefineJob(PointSource& source, const SinkFactory& open_sink,
                                       RefineOptions options, const JobContext& context = {},
                                       const EngineOptions& engine = {});

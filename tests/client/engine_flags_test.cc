@@ -280,15 +280,34 @@ TEST_F(EngineFlagsTest, BadValuesAndServerRunsAreRefused) {
   EXPECT_FALSE(fs::exists(out));
 }
 
-TEST_F(EngineFlagsTest, RefineRefusesAnOutputThatWouldNotFitTheLimit) {
-  const std::string compact = dir_.File("n.xyz"), dense = dir_.File("dense.ply");
-  testing::WriteFile(compact, "0 0 0 0 0 1\n1 0 0 0 0 1\n0 1 0 0 0 1\n1 1 0 0 0 1\n");
-  Outcome refused =
-      Pcm(dir_, {"refine", compact, dense, "--target-points", "1000000", "--memory-limit", "64M"});
-  EXPECT_EQ(refused.exit_code, 1);
-  EXPECT_NE(refused.err.find("RESOURCE_EXHAUSTED"), std::string::npos) << refused.err;
-  EXPECT_NE(refused.err.find("raise --memory-limit"), std::string::npos) << refused.err;
-  EXPECT_FALSE(fs::exists(dense));
+// The compact bunny (1 M points simplified at 10 %) refined to 3 M points: 264 MiB in memory, so
+// 96 MiB refines it round by round in tiles, with the same bytes.
+TEST_F(EngineFlagsTest, RefineInTilesStaysWithinTheLimitWithTheSameOutput) {
+  const fs::path work = dir_.path() / "work";
+  fs::create_directories(work);
+  const std::string compact = dir_.File("compact.ply");
+  ASSERT_EQ(Pcm(dir_, {"simplify", medium_, compact, "--rate", "0.1"}).exit_code, 0);
+  const std::string tiled = dir_.File("tiled.ply"), whole = dir_.File("whole.ply");
+  Outcome small = Pcm(dir_, {"refine", compact, tiled, "--target-points", "3000000",
+                             "--memory-limit", "96M", "--work-dir", work.string(), "--json"});
+  ASSERT_EQ(small.exit_code, 0) << small.err;
+  Outcome large = Pcm(dir_, {"refine", compact, whole, "--target-points", "3000000",
+                             "--memory-limit", "4G", "--work-dir", work.string(), "--json"});
+  ASSERT_EQ(large.exit_code, 0) << large.err;
+  std::cout << "peak RSS of refining to 3 M points at --memory-limit 96M: "
+            << small.peak_rss_bytes / kMiB << " MiB; at 4G: " << large.peak_rss_bytes / kMiB
+            << " MiB\n";
+  const auto tiled_summary = nlohmann::json::parse(small.out);
+  EXPECT_EQ(tiled_summary["output_points"], 3'000'000);
+  EXPECT_GT(tiled_summary["tiles"].get<uint64_t>(), 1u) << small.out;
+  EXPECT_GT(tiled_summary["peak_disk_bytes"].get<uint64_t>(), 25u * 3'000'000) << small.out;
+  EXPECT_EQ(nlohmann::json::parse(large.out)["tiles"], 1) << large.out;
+  EXPECT_LT(small.peak_rss_bytes, (96 + 64) * kMiB);
+  EXPECT_GT(large.peak_rss_bytes, small.peak_rss_bytes) << "the limit made a difference";
+  const std::string tiled_bytes = testing::ReadFileBytes(tiled);
+  ASSERT_FALSE(tiled_bytes.empty());
+  EXPECT_TRUE(tiled_bytes == testing::ReadFileBytes(whole)) << "tiling changed the output";
+  EXPECT_TRUE(JobDirs(work).empty()) << Joined(JobDirs(work));
 }
 
 }  // namespace

@@ -1,1 +1,2 @@
-pcm_test(pipeline_test SOURCES simplify_job_test.cc tiled_job_test.cc DEPS pcm_pipeline)
+pcm_test(pipeline_test SOURCES simplify_job_test.cc tiled_job_test.cc tiled_refine_job_test.cc
+         DEPS pcm_pipeline)

@@ -1,0 +1,206 @@
+// RunRefineJob through the tiled engine: compact clouds of the bunny and fandisk (simplified from
+// 1 M sampled points) refined back to 1 M points, in hundreds of tiles on disk round after round,
+// give the in-memory job's bytes; and whatever happens the job's directory goes with it.
+#include <atomic>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <map>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "core/io/point_file.h"
+#include "core/pipeline/refine_job.h"
+#include "core/pipeline/simplify_job.h"
+#include "tests/support/models.h"
+#include "tests/support/test_support.h"
+#include "tests/tiles/fault_storage.h"
+
+namespace pcm {
+namespace {
+
+size_t EntriesIn(const std::filesystem::path& dir) {
+  size_t n = 0;
+  for ([[maybe_unused]] const auto& entry : std::filesystem::directory_iterator(dir)) ++n;
+  return n;
+}
+
+std::string Slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), {}};
+}
+
+SinkFactory PlySink(const std::string& path) {
+  return [path](const OutputHeader& header) {
+    return OpenPlyWriter(
+        path, PlyWriteOptions{{.normals = true, .features = true}, header.comments, header.origin});
+  };
+}
+
+class TiledRefineJobTest : public ::testing::Test {
+ protected:
+  // The compact cloud of `model` sampled at 1 M points, simplified at 10 %, and its refinement
+  // back to 1 M points in memory.
+  struct Case {
+    std::string compact;
+    std::string whole;
+  };
+
+  static void SetUpTestSuite() {
+    dir_ = new testing::ScratchDir();
+    for (const char* model : {"bunny.off", "fandisk.off"}) {
+      Case c;
+      const std::string dense = dir_->File(std::string(model) + "-1m.ply");
+      ASSERT_TRUE(
+          WritePlyFile(dense, testing::SampleModel(model, 1'000'000, 7).samples.points).ok());
+      c.compact = dir_->File(std::string(model) + "-compact.ply");
+      auto source = OpenPointFile(dense, ReadOptions{.read_normals = false});
+      ASSERT_TRUE(source.ok());
+      auto simplified = RunSimplifyJob(**source, PlySink(c.compact), SimplifyOptions{.rate = 0.1});
+      ASSERT_TRUE(simplified.ok()) << simplified.status().ToString();
+      c.whole = dir_->File(std::string(model) + "-whole.ply");
+      auto whole = Run(c.compact, c.whole, EngineOptions{});
+      ASSERT_TRUE(whole.ok()) << whole.status().ToString();
+      ASSERT_EQ(whole->tiles, 1u);
+      ASSERT_EQ(whole->stats.output_points, 1'000'000u);
+      cases_[model] = c;
+    }
+  }
+  static void TearDownTestSuite() { delete dir_; }
+
+  static Result<RefineJobSummary> Run(const std::string& input, const std::string& output,
+                                      const EngineOptions& engine, const JobContext& context = {}) {
+    auto source = OpenPointFile(input, ReadOptions{});
+    if (!source.ok()) return source.status();
+    RefineOptions options;
+    options.rate = 1.0;  // back to the original's count, which the compact file records
+    return RunRefineJob(**source, PlySink(output), options, context, engine);
+  }
+
+  // Tiles of at most 2000 points: hundreds of them in every round.
+  static EngineOptions Tiled(const std::filesystem::path& work, TileStorage* storage = nullptr) {
+    EngineOptions engine;
+    engine.tile_budget = 2000;
+    engine.work_dir = work;
+    engine.storage = storage;
+    return engine;
+  }
+
+  static testing::ScratchDir* dir_;
+  static std::map<std::string, Case> cases_;
+};
+
+testing::ScratchDir* TiledRefineJobTest::dir_ = nullptr;
+std::map<std::string, TiledRefineJobTest::Case> TiledRefineJobTest::cases_;
+
+TEST_F(TiledRefineJobTest, HundredsOfTilesOnDiskGiveTheInMemoryBytes) {
+  const std::filesystem::path work = dir_->File("work");
+  std::filesystem::create_directories(work);
+  for (const auto& [model, c] : cases_) {
+    for (int threads : {1, 2}) {
+      const std::string output = dir_->File("tiled.ply");
+      JobContext context;
+      context.threads = threads;
+      auto summary = Run(c.compact, output, Tiled(work), context);
+      ASSERT_TRUE(summary.ok()) << model << ": " << summary.status().ToString();
+      std::printf("%s, %d threads: %zu rounds, up to %zu tiles, %.2f s\n", model.c_str(), threads,
+                  summary->stats.rounds.size(), summary->tiles, summary->seconds_total);
+      EXPECT_GE(summary->tiles, 100u) << model;
+      EXPECT_GE(summary->stats.rounds.size(), 2u) << model << ": a round that cuts its spokes";
+      EXPECT_EQ(summary->stats.output_points, 1'000'000u) << model;
+      EXPECT_TRUE(Slurp(output) == Slurp(c.whole)) << model << ", " << threads << " threads";
+      EXPECT_EQ(EntriesIn(work), 0u) << "the job's directory is removed";
+    }
+  }
+}
+
+TEST_F(TiledRefineJobTest, AFullDiskEndsTheJobNamingTheFileAndLeavesNothing) {
+  const std::filesystem::path work = dir_->File("work-full");
+  std::filesystem::create_directories(work);
+  const Case& c = cases_.at("bunny.off");
+  // The compact input is 2.5 MB as records: while tiling it, in the first round, in the second.
+  for (uint64_t capacity : {1'000'000ull, 12'000'000ull, 40'000'000ull}) {
+    testing::FaultyStorage full(capacity);
+    const std::string output = dir_->File("full.ply");
+    auto summary = Run(c.compact, output, Tiled(work, &full));
+    ASSERT_FALSE(summary.ok()) << capacity;
+    EXPECT_EQ(summary.status().code(), StatusCode::kResourceExhausted) << capacity;
+    EXPECT_NE(summary.status().message().find(work.string()), std::string::npos)
+        << summary.status().message();
+    EXPECT_EQ(EntriesIn(work), 0u) << capacity;
+    EXPECT_FALSE(std::filesystem::exists(output)) << "nothing committed";
+  }
+}
+
+TEST_F(TiledRefineJobTest, CancellingInAnyPassLeavesNothing) {
+  const std::filesystem::path work = dir_->File("work-cancel");
+  std::filesystem::create_directories(work);
+  const Case& c = cases_.at("fandisk.off");
+  for (Phase phase : {Phase::kDistribute, Phase::kBuild, Phase::kAnalyze, Phase::kRefine}) {
+    std::atomic<bool> cancelled{false};
+    JobContext context;
+    context.cancelled = &cancelled;
+    context.on_progress = [&](const Progress& p) {
+      if (p.phase == phase) cancelled = true;
+    };
+    const std::string output = dir_->File("cancelled.ply");
+    auto summary = Run(c.compact, output, Tiled(work), context);
+    ASSERT_FALSE(summary.ok()) << PhaseName(phase);
+    EXPECT_EQ(summary.status().code(), StatusCode::kCancelled) << PhaseName(phase);
+    EXPECT_EQ(EntriesIn(work), 0u) << PhaseName(phase);
+    EXPECT_FALSE(std::filesystem::exists(output));
+  }
+}
+
+// Clouds that stress the tiling and the cut across tiles: a grid (whose spokes tie in length, so
+// the cut splits ties between tiles), heavy duplication, identical points, a single point.
+TEST_F(TiledRefineJobTest, DegenerateCloudsGiveTheInMemoryBytesWhenTiled) {
+  const std::filesystem::path work = dir_->File("work-degenerate");
+  std::filesystem::create_directories(work);
+  const Vec3f up(0, 0, 1);
+  std::map<std::string, PointBatch> clouds;
+  PointBatch& grid = clouds["grid"];
+  grid = PointBatch(Attributes{.normals = true});
+  for (int i = 0; i < 40'000; ++i) grid.Append(Vec3f(float(i % 200), float(i / 200), 5), up);
+  PointBatch& twice = clouds["duplicates"];
+  twice = PointBatch(Attributes{.normals = true});
+  for (int k = 0; k < 2; ++k) {
+    for (int i = 0; i < 10'000; ++i) twice.Append(Vec3f(float(i % 100), float(i / 100), 0), up);
+  }
+  PointBatch& equal = clouds["all equal"];
+  equal = PointBatch(Attributes{.normals = true});
+  for (int i = 0; i < 5'000; ++i) equal.Append(Vec3f(1.5f, -2, 3), up);
+  PointBatch& one = clouds["one point"];
+  one = PointBatch(Attributes{.normals = true});
+  one.Append(Vec3f(4, 5, 6), up);
+  for (const auto& [name, cloud] : clouds) {
+    const std::string input = dir_->File("degenerate.ply");
+    ASSERT_TRUE(WritePlyFile(input, cloud).ok());
+    const std::string whole = dir_->File("degenerate-whole.ply");
+    const std::string tiled = dir_->File("degenerate-tiled.ply");
+    RefineOptions options;
+    options.factor = 2.5;  // the first round already has more spokes than it needs
+    auto run = [&](const std::string& output, const EngineOptions& engine) {
+      auto source = OpenPointFile(input, ReadOptions{});
+      EXPECT_TRUE(source.ok());
+      return RunRefineJob(**source, PlySink(output), options, {}, engine);
+    };
+    auto in_memory = run(whole, EngineOptions{});
+    ASSERT_TRUE(in_memory.ok()) << name << ": " << in_memory.status().ToString();
+    auto on_disk = run(tiled, Tiled(work));
+    ASSERT_TRUE(on_disk.ok()) << name << ": " << on_disk.status().ToString();
+    std::printf("%s: %zu points in up to %zu tiles -> %llu\n", name.c_str(), cloud.size(),
+                on_disk->tiles, static_cast<unsigned long long>(on_disk->stats.output_points));
+    EXPECT_EQ(on_disk->stats.output_points, in_memory->stats.output_points) << name;
+    if (name == "grid") {
+      EXPECT_GE(on_disk->tiles, 10u);
+    }
+    EXPECT_TRUE(Slurp(tiled) == Slurp(whole)) << name;
+    EXPECT_EQ(EntriesIn(work), 0u) << name;
+  }
+}
+
+}  // namespace
+}  // namespace pcm
