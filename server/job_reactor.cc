@@ -117,7 +117,7 @@ class JobReactor final : public grpc::ServerBidiReactor<v1::JobRequest, v1::JobR
     std::string options;
     uint64_t points_in = 0;
     uint64_t points_out = 0;
-    uint64_t tiles = 1;  // a simplify job's, as the engine cut it
+    uint64_t tiles = 1;  // as the engine cut the cloud (a refine job: the most in a round)
     uint64_t peak_disk_bytes = 0;
   };
 
@@ -189,6 +189,8 @@ class JobReactor final : public grpc::ServerBidiReactor<v1::JobRequest, v1::JobR
       record.points_in = source.points_read();
       if (!done.ok()) return done.status();
       record.points_out = done->stats.output_points;
+      record.tiles = done->tiles;
+      record.peak_disk_bytes = done->peak_disk_bytes;
       *summary.mutable_refine_summary() = wire::ToProto(*done);
     }
     if (!Send(std::move(summary), /*wait=*/true)) return Stopped();

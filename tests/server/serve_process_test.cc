@@ -228,6 +228,34 @@ TEST(ServeProcessTest, ATiledJobGivesTheBytesOfTheLocalRun) {
   EXPECT_NE(logged.find("max 2 jobs of 64 MiB memory"), std::string::npos) << logged;
 }
 
+// Refining the compact bunny to 3 M points needs 264 MiB whole: a job's 64 MiB refines it in
+// tiles, round by round, with the bytes of the local run (in memory).
+TEST(ServeProcessTest, ATiledRefineJobGivesTheBytesOfTheLocalRun) {
+  ScratchDir dir;
+  const std::filesystem::path work = dir.path() / "work";
+  const std::string log = dir.File("serve.log");
+  const std::string compact = dir.File("compact.ply");
+  ASSERT_TRUE(SimplifyLocally(MillionPointBunny(), compact, {.rate = 0.1}).ok());
+  ServeProcess serve(work.string(), kSmallMemory, {.log_file = log});
+  ASSERT_FALSE(serve.address().empty()) << ReadFileBytes(log);
+  client::RemoteOptions remote;
+  remote.server = serve.address();
+  RefineOptions options;
+  options.target_points = 3'000'000;
+  auto result = RefineRemotely(remote, compact, dir.File("remote.ply"), options);
+  ASSERT_TRUE(result.ok()) << result.status().ToString();
+  EXPECT_EQ(result->summary.stats.output_points, 3'000'000u);
+  EXPECT_GT(result->summary.tiles, 1u);
+  ASSERT_TRUE(RefineLocally(compact, dir.File("local.ply"), options).ok());
+  const std::string local = ReadFileBytes(dir.File("local.ply"));
+  ASSERT_FALSE(local.empty());
+  EXPECT_TRUE(local == ReadFileBytes(dir.File("remote.ply"))) << "the tiled job's output differs";
+  EXPECT_TRUE(WaitForEntries(work, 0, 2.0)) << "the job left files in the work dir";
+  serve.Signal(SIGTERM);
+  EXPECT_EQ(serve.Wait(10.0), 0);
+  EXPECT_NE(ReadFileBytes(log).find(" tiles, peak disk "), std::string::npos) << ReadFileBytes(log);
+}
+
 TEST(ServeProcessTest, AMemoryLimitTooSmallForMaxJobsIsRefusedAtStart) {
   ScratchDir dir;
   const std::string log = dir.File("serve.log");

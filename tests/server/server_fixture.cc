@@ -133,4 +133,18 @@ Result<client::RemoteSimplifyResult> SimplifyRemotely(const client::RemoteOption
   return client::RemoteSimplify(remote, *source, options, PlySink(output), {});
 }
 
+Result<RefineJobSummary> RefineLocally(const std::string& input, const std::string& output,
+                                       const RefineOptions& options) {
+  PCM_ASSIGN_OR_RETURN(auto source, OpenPointFile(input, ReadOptions{}));
+  return RunRefineJob(*source, PlySink(output), options);
+}
+
+Result<client::RemoteRefineResult> RefineRemotely(const client::RemoteOptions& remote,
+                                                  const std::string& input,
+                                                  const std::string& output,
+                                                  const RefineOptions& options) {
+  PCM_ASSIGN_OR_RETURN(auto source, OpenPointFile(input, ReadOptions{}));
+  return client::RemoteRefine(remote, *source, options, PlySink(output), {});
+}
+
 }  // namespace pcm::testing

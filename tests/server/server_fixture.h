@@ -12,6 +12,7 @@
 #include <grpcpp/grpcpp.h>
 
 #include "client/remote.h"
+#include "core/pipeline/refine_job.h"
 #include "core/pipeline/simplify_job.h"
 #include "pcm/v1/point_cloud.grpc.pb.h"
 #include "server/server.h"
@@ -66,5 +67,13 @@ Result<client::RemoteSimplifyResult> SimplifyRemotely(const client::RemoteOption
                                                       const std::string& input,
                                                       const std::string& output,
                                                       const SimplifyOptions& options);
+
+// And `pcm refine IN OUT`, with the input's normals and features.
+Result<RefineJobSummary> RefineLocally(const std::string& input, const std::string& output,
+                                       const RefineOptions& options);
+Result<client::RemoteRefineResult> RefineRemotely(const client::RemoteOptions& remote,
+                                                  const std::string& input,
+                                                  const std::string& output,
+                                                  const RefineOptions& options);
 
 }  // namespace pcm::testing
