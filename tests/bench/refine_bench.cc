@@ -1,7 +1,10 @@
 // Refine and compare benchmark: samples the bunny at each size (pcm sample), simplifies it to
 // 10 % (pcm simplify), then times `pcm refine --rate 1` back to the full count, as a user runs it
 // (binary PLY in and out, a child process): wall time, output points per second, peak resident
-// memory. At 1 M points it also times `pcm compare` of the refined cloud against the dense one.
+// memory; then the same with --memory-limit 256M, which refines an output above about 2.9 M
+// points round by round in tiles on disk: its tiles, wall time, peak memory and whether its
+// output is the same bytes. At 1 M points it also times `pcm compare` of the refined cloud
+// against the dense one.
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -17,6 +20,7 @@ namespace {
 using pcm::bench::ChildRun;
 using pcm::bench::ReadText;
 using pcm::bench::RunChild;
+using pcm::bench::SameBytes;
 
 bool Step(const ChildRun& run, const char* what, const std::string& out) {
   if (run.exit_code == 0) return true;
@@ -67,6 +71,24 @@ int main(int argc, char** argv) {
     std::printf("%12lu %12lu %9.2f %15.0f %11.1f %10.1f B\n", (unsigned long)n,
                 (unsigned long)summary["input_points"].get<uint64_t>(), run.seconds,
                 out / run.seconds, run.peak_rss_kb / 1024.0, run.peak_rss_kb * 1024.0 / out);
+    const std::string tiled = (dir / "refined-tiled.ply").string();
+    const ChildRun small = RunChild({PCM_BINARY, "refine", compact, tiled, "--rate", "1", "--json",
+                                     "--memory-limit", "256M", "--work-dir", dir.string()},
+                                    log);
+    if (!Step(small, "pcm refine --memory-limit 256M", log)) {
+      ++failures;
+      continue;
+    }
+    const auto tiled_summary = nlohmann::json::parse(ReadText(log));
+    const bool same = SameBytes(refined, tiled);
+    std::printf(
+        "%12s --memory-limit 256M: %lu tiles, %.2f s wall, %.0f output pts/s, %.1f MB "
+        "peak, %.0f MB peak disk, %s\n",
+        "", (unsigned long)tiled_summary["tiles"].get<uint64_t>(), small.seconds,
+        out / small.seconds, small.peak_rss_kb / 1024.0,
+        tiled_summary["peak_disk_bytes"].get<double>() / 1e6,
+        same ? "same bytes" : "DIFFERENT BYTES");
+    if (!same) ++failures;
     if (n == 1'000'000) {
       const ChildRun compare =
           RunChild({PCM_BINARY, "compare", dense, refined, "--mesh", mesh, "--json"}, log);
