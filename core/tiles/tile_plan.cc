@@ -8,8 +8,6 @@
 namespace pcm {
 namespace {
 
-constexpr size_t kPendingLimit = size_t{1} << 20;
-
 uint64_t CodeAtMaxDepth(uint64_t path, int level) {
   return path << (3 * (kMaxOctreeDepth - level));
 }
@@ -21,32 +19,22 @@ CellCounts::CellCounts(const Cube& root, int level) : root_(root), level_(level)
 }
 
 void CellCounts::Add(std::span<const Vec3f> points) {
+  uint64_t last = ~uint64_t{0}, run = 0;  // consecutive points mostly share a coarse cell
   for (const Vec3f& p : points) {
-    pending_.push_back(NodeKey::FromCell(level_, root_.CellOf(p, level_)).path());
-    if (pending_.size() >= kPendingLimit) Flush();
+    const uint64_t path = NodeKey::FromCell(level_, root_.CellOf(p, level_)).path();
+    if (path != last) {
+      if (run > 0) counts_[last] += run;
+      last = path, run = 0;
+    }
+    ++run;
   }
+  if (run > 0) counts_[last] += run;
   total_ += points.size();
 }
 
 void CellCounts::Merge(const CellCounts& other) {
   assert(other.level_ == level_);
-  Flush();
-  std::vector<std::pair<uint64_t, uint64_t>> merged;
-  merged.reserve(cells_.size() + other.cells().size());
-  auto a = cells_.begin();
-  const auto theirs = other.cells();
-  auto b = theirs.begin();
-  while (a != cells_.end() || b != theirs.end()) {
-    if (b == theirs.end() || (a != cells_.end() && a->first < b->first)) {
-      merged.push_back(*a++);
-    } else if (a == cells_.end() || b->first < a->first) {
-      merged.push_back(*b++);
-    } else {
-      merged.emplace_back(a->first, a->second + b->second);
-      ++a, ++b;
-    }
-  }
-  cells_ = std::move(merged);
+  for (const auto& [path, n] : other.cells()) counts_[path] += n;
   total_ += other.total_;
 }
 
@@ -56,20 +44,14 @@ std::span<const std::pair<uint64_t, uint64_t>> CellCounts::cells() const {
 }
 
 void CellCounts::Flush() const {
-  if (pending_.empty()) return;
-  std::sort(pending_.begin(), pending_.end());
-  std::vector<std::pair<uint64_t, uint64_t>> runs;
-  for (size_t i = 0; i < pending_.size();) {
-    size_t j = i;
-    while (j < pending_.size() && pending_[j] == pending_[i]) ++j;
-    runs.emplace_back(pending_[i], j - i);
-    i = j;
-  }
-  pending_.clear();
-  // Fold the runs in: both lists are sorted by path.
+  if (counts_.empty()) return;
+  std::vector<std::pair<uint64_t, uint64_t>> added(counts_.begin(), counts_.end());
+  counts_.clear();
+  std::sort(added.begin(), added.end());
+  // Fold them in: both lists are sorted by path.
   std::vector<std::pair<uint64_t, uint64_t>> merged;
-  merged.reserve(cells_.size() + runs.size());
-  std::merge(cells_.begin(), cells_.end(), runs.begin(), runs.end(), std::back_inserter(merged));
+  merged.reserve(cells_.size() + added.size());
+  std::merge(cells_.begin(), cells_.end(), added.begin(), added.end(), std::back_inserter(merged));
   cells_.clear();
   for (const auto& cell : merged) {
     if (!cells_.empty() && cells_.back().first == cell.first) {

@@ -7,6 +7,7 @@
 
 #include <cstdint>
 #include <span>
+#include <unordered_map>
 #include <utility>
 #include <vector>
 
@@ -36,12 +37,14 @@ class CellCounts {
   std::span<const std::pair<uint64_t, uint64_t>> cells() const;
 
  private:
-  void Flush() const;  // folds pending_ into cells_
+  void Flush() const;  // folds counts_ into cells_
 
   Cube root_;
   int level_ = 0;
   uint64_t total_ = 0;
-  mutable std::vector<uint64_t> pending_;  // paths not yet folded in
+  // Counted cells by path, not yet in cells_: a coarse level has few occupied cells, so a hash
+  // map beats sorting the points' paths.
+  mutable std::unordered_map<uint64_t, uint64_t> counts_;
   mutable std::vector<std::pair<uint64_t, uint64_t>> cells_;
 };
 

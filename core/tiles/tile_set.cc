@@ -7,11 +7,17 @@
 #include <utility>
 #include <vector>
 
+#include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+
 #include "core/tiles/spill_file.h"
 #include "core/tiles/tile_records.h"
 
 namespace pcm {
 namespace {
+
+constexpr size_t kParallelGrain = size_t{1} << 13;  // points a task of the counting passes takes
 
 constexpr const char* kSpillName = "spill.pts";
 
@@ -182,23 +188,42 @@ class TileSetBuilder {
 
   // Pass 2: cell counts at a coarse level, merged into tiles.
   Result<TilePlan> Partition(const SpillFile& spill) {
-    CellCounts counts(set_.root_, CountLevelFor(set_.points_, options_.tile_budget));
-    PCM_RETURN_IF_ERROR(ForEachChunk(spill, Phase::kPartition, "partitioning its input",
-                                     [&](const PointBatch& chunk, uint64_t) {
-                                       counts.Add(chunk.positions());
-                                       return Status::Ok();
-                                     }));
+    const int level = CountLevelFor(set_.points_, options_.tile_budget);
+    // Counted in parallel, each thread into its own counts (merged, they do not depend on how the
+    // points were split).
+    tbb::enumerable_thread_specific<CellCounts> local(
+        [&] { return CellCounts(set_.root_, level); });
+    PCM_RETURN_IF_ERROR(ForEachChunk(
+        spill, Phase::kPartition, "partitioning its input", [&](const PointBatch& chunk, uint64_t) {
+          const auto positions = chunk.positions();
+          tbb::parallel_for(tbb::blocked_range<size_t>(0, positions.size(), kParallelGrain),
+                            [&](const tbb::blocked_range<size_t>& r) {
+                              local.local().Add(positions.subspan(r.begin(), r.size()));
+                            });
+          return Status::Ok();
+        }));
+    CellCounts counts(set_.root_, level);
+    for (const CellCounts& part : local) counts.Merge(part);
     return PlanTiles(counts, options_.tile_budget);
   }
 
   // Pass 3: each point to its tile's file.
   Status Distribute(const SpillFile& spill, TileFiles& files) {
     const TilePlan& plan = set_.plan_;
+    std::vector<int64_t> tile_of;
     PCM_RETURN_IF_ERROR(ForEachChunk(
         spill, Phase::kDistribute, "distributing its input",
         [&](const PointBatch& chunk, uint64_t first) {
+          // Each point's tile, found in parallel; then the points appended in order.
+          tile_of.resize(chunk.size());
+          tbb::parallel_for(tbb::blocked_range<size_t>(0, chunk.size(), kParallelGrain),
+                            [&](const tbb::blocked_range<size_t>& r) {
+                              for (size_t i = r.begin(); i < r.end(); ++i) {
+                                tile_of[i] = plan.TileOf(set_.root_, chunk.positions()[i]);
+                              }
+                            });
           for (size_t i = 0; i < chunk.size(); ++i) {
-            const int64_t tile = plan.TileOf(set_.root_, chunk.positions()[i]);
+            const int64_t tile = tile_of[i];
             if (tile < 0) {
               return InternalError(spill.path().string() + ": point " + std::to_string(first + i) +
                                    " lies in no tile of the plan");
