@@ -539,8 +539,27 @@ Status ChooseInSharedCells(State& state, const GridTileVisitor& for_each_tile) {
     Vec3f position;
   };
   std::vector<Member> spread;  // points of shared cells keeping more than one
+  // Only points near a tile's faces can lie in a cell that straddles tiles (Grid::Inside wants a
+  // cell's margin, in cells of any density, which are at most root side / cells per side): the
+  // leaves lying three such cells or more inside their tile are skipped.
+  const double margin = 3 * state.root.side / state.cells_per_side;
+  std::vector<uint8_t> near_faces;  // the tile's density, zero for the leaves skipped
   PCM_RETURN_IF_ERROR(for_each_tile([&](const GridTile& tile) {
-    const GridPoints points(tile.positions, tile.leaves, tile.density);
+    const Vec3d tile_min = state.root.NodeMin(tile.key);
+    const double tile_side = state.root.CellSide(tile.key.level());
+    near_faces.assign(tile.density.begin(), tile.density.end());
+    for (size_t i = 0; i < tile.leaves.size(); ++i) {
+      if (near_faces[i] == 0) continue;
+      const Vec3d leaf_min = state.root.NodeMin(tile.leaves[i].key);
+      const double leaf_side = state.root.CellSide(tile.leaves[i].key.level());
+      bool deep = true;
+      for (int k = 0; k < 3; ++k) {
+        deep = deep && leaf_min[k] - tile_min[k] >= margin &&
+               (tile_min[k] + tile_side) - (leaf_min[k] + leaf_side) >= margin;
+      }
+      if (deep) near_faces[i] = 0;
+    }
+    const GridPoints points(tile.positions, tile.leaves, near_faces);
     points.ForEach([&](uint32_t p, uint8_t d) {
       const Grid::Place place = grid.Locate(tile.positions[p], d);
       const auto it = state.shared.find(place.key);
