@@ -4,6 +4,9 @@
 #include <cmath>
 #include <cstddef>
 #include <limits>
+#include <vector>
+
+#include <tbb/parallel_for.h>
 
 namespace pcm {
 namespace {
@@ -19,9 +22,21 @@ double Share(const LeafBudget& b, double t) {
   return std::clamp((t - 1) * b.weight * available, minimum, available);
 }
 
-double Total(std::span<const LeafBudget> leaves, double t) {
+// Leaves a task of Total sums; the chunks' sums are added in order, so the total does not depend
+// on the number of threads.
+constexpr size_t kChunkLeaves = size_t{1} << 16;
+
+double Total(std::span<const LeafBudget> leaves, double t, std::vector<double>& chunk_sums) {
+  const size_t chunks = (leaves.size() + kChunkLeaves - 1) / kChunkLeaves;
+  chunk_sums.assign(chunks, 0.0);
+  tbb::parallel_for(size_t{0}, chunks, [&](size_t c) {
+    double sum = 0;
+    const size_t end = std::min(leaves.size(), (c + 1) * kChunkLeaves);
+    for (size_t i = c * kChunkLeaves; i < end; ++i) sum += Share(leaves[i], t);
+    chunk_sums[c] = sum;
+  });
   double sum = 0;
-  for (const LeafBudget& b : leaves) sum += Share(b, t);
+  for (const double s : chunk_sums) sum += s;
   return sum;
 }
 
@@ -35,15 +50,16 @@ std::vector<uint32_t> AllocateBudget(std::span<const LeafBudget> leaves, uint64_
   if (target == 0) return keep;
   // Bisection on the level t: Total is continuous and non-decreasing, Total(2) = available.
   double lo = 0, hi = 2;
+  std::vector<double> sums;
   for (int it = 0; it < 48 && hi - lo > 0; ++it) {  // 2 / 2^48: far below one point's share
     const double mid = 0.5 * (lo + hi);
-    if (Total(leaves, mid) < static_cast<double>(target)) {
+    if (Total(leaves, mid, sums) < static_cast<double>(target)) {
       lo = mid;
     } else {
       hi = mid;
     }
   }
-  const double scale = static_cast<double>(target) / std::max(Total(leaves, hi), 1e-300);
+  const double scale = static_cast<double>(target) / std::max(Total(leaves, hi, sums), 1e-300);
   // Cumulative rounding, so the sum is exact: leaf i keeps round(prefix_i) - round(prefix_i-1).
   double prefix = 0;
   uint64_t kept = 0;
