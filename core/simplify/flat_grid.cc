@@ -6,6 +6,7 @@
 #include <bit>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <mutex>
 #include <optional>
 #include <queue>
@@ -427,7 +428,7 @@ Result<uint64_t> CountCells(State& state, const Grid& grid, uint64_t expected,
 // model, then bisection, until the count is within 0.5 % below the target. `area` estimates the
 // grid points' area from their leaves' squared sides.
 Result<double> SearchCellsPerSide(State& state, uint64_t count, uint64_t total, double area,
-                                  const GridTileVisitor& for_each_tile) {
+                                  const GridTileVisitor& for_each_tile, uint64_t& cells_found) {
   const Cube& root = state.root;
   // A plane crosses a cube's cells in more cells than its area / side² (measured: 1.33 times as
   // many on the bundled models), so the guess starts that much finer.
@@ -452,8 +453,9 @@ Result<double> SearchCellsPerSide(State& state, uint64_t count, uint64_t total, 
     if (cells >= total) guess = 0.5 * (below + above);  // every point alone: halve
   }
   if (below == 0) below = 1.0;
-  if (gathered != below && state.one_tile()) {
-    PCM_RETURN_IF_ERROR(CountCells(state, Grid(root, below), count, for_each_tile).status());
+  cells_found = below_cells;
+  if (gathered != below && (state.one_tile() || below_cells == 0)) {
+    PCM_ASSIGN_OR_RETURN(cells_found, CountCells(state, Grid(root, below), count, for_each_tile));
   }
   return below;
 }
@@ -475,10 +477,44 @@ Status ForEachCell(State& state, uint64_t expected, const GridTileVisitor& for_e
   });
 }
 
+// The keys of the inside cells holding most points, enough to settle which of the cells tied at
+// ExtraRule::tie_members take an extra point without another pass over the tiles: every inside
+// cell with more members than a floor, which rises while more than `extra` cells lie above it
+// (the tie then lies above it too). Memory: about `extra` keys and one size's cells.
+class FullestCells {
+ public:
+  explicit FullestCells(uint64_t extra) : extra_(extra) {}
+
+  void Add(uint32_t members, uint64_t key) {
+    if (members <= floor_ || extra_ == 0) return;
+    by_members_[members].push_back(key);
+    ++stored_;
+    while (!by_members_.empty()) {
+      const auto lowest = by_members_.begin();
+      if (stored_ - lowest->second.size() < extra_) break;
+      floor_ = lowest->first;
+      stored_ -= lowest->second.size();
+      by_members_.erase(lowest);
+    }
+  }
+  // The inside cells of `members` members. REQUIRES: members is the tie (above every floor).
+  std::vector<uint64_t> Take(uint32_t members) {
+    const auto it = by_members_.find(members);
+    return it == by_members_.end() ? std::vector<uint64_t>{} : std::move(it->second);
+  }
+
+ private:
+  uint64_t extra_;
+  uint32_t floor_ = 1;  // a cell of one member cannot keep more
+  uint64_t stored_ = 0;
+  std::map<uint32_t, std::vector<uint64_t>> by_members_;
+};
+
 // Decides ExtraRule from the cells' sizes: `cells` cells in all, `count` points to keep.
 Status PlanExtras(State& state, uint64_t count, uint64_t cells,
                   const GridTileVisitor& for_each_tile,
-                  const std::vector<std::pair<uint32_t, uint64_t>>& histogram) {
+                  const std::vector<std::pair<uint32_t, uint64_t>>& histogram,
+                  FullestCells& fullest) {
   const uint64_t extra = count - std::min(count, cells);
   if (extra == 0) return Status::Ok();
   uint64_t open = 0;
@@ -499,11 +535,7 @@ Status PlanExtras(State& state, uint64_t count, uint64_t cells,
         return Status::Ok();
       }
       rule.tie_members = it->first;  // ... and the `ties` of these with the smallest keys
-      std::vector<uint64_t> keys;
-      PCM_RETURN_IF_ERROR(
-          ForEachCell(state, count, for_each_tile, [&](const TileCells& t, size_t c) {
-            if (t.inside[c] && t.members[c] == rule.tie_members) keys.push_back(t.keys[c]);
-          }));
+      std::vector<uint64_t> keys = fullest.Take(rule.tie_members);
       for (const auto& [key, cell] : state.shared) {
         if (cell.members == rule.tie_members) keys.push_back(key);
       }
@@ -630,8 +662,10 @@ Result<FlatGridPlan> FlatGridPlan::Make(const Cube& root, size_t tiles, uint64_t
     state->none = true;
     return FlatGridPlan(std::move(state));
   }
+  uint64_t grid_cells = 0;
   PCM_ASSIGN_OR_RETURN(state->cells_per_side,
-                       SearchCellsPerSide(*state, count, total, area, for_each_tile));
+                       SearchCellsPerSide(*state, count, total, area, for_each_tile, grid_cells));
+  FullestCells fullest(count - std::min(count, grid_cells));
   // The cells' sizes, merging those that straddle tiles.
   std::vector<std::pair<uint32_t, uint64_t>> histogram;  // (members, cells), ascending
   {
@@ -640,6 +674,7 @@ Result<FlatGridPlan> FlatGridPlan::Make(const Cube& root, size_t tiles, uint64_t
         ForEachCell(*state, count, for_each_tile, [&](const TileCells& t, size_t c) {
           if (t.inside[c]) {
             ++by_members[t.members[c]];
+            fullest.Add(t.members[c], t.keys[c]);
             return;
           }
           SharedCell& cell = state->shared[t.keys[c]];
@@ -652,7 +687,11 @@ Result<FlatGridPlan> FlatGridPlan::Make(const Cube& root, size_t tiles, uint64_t
   }
   uint64_t cells = 0;
   for (const auto& [members, n] : histogram) cells += n;
-  PCM_RETURN_IF_ERROR(PlanExtras(*state, count, cells, for_each_tile, histogram));
+  if (cells != grid_cells) {
+    return InternalError("the flat grid counted " + std::to_string(cells) + " cells, then " +
+                         std::to_string(grid_cells));
+  }
+  PCM_RETURN_IF_ERROR(PlanExtras(*state, count, cells, for_each_tile, histogram, fullest));
   if (!state->shared.empty()) {
     for (auto& [key, cell] : state->shared) cell.kept = state->extras.KeptOf(key, cell.members);
     PCM_RETURN_IF_ERROR(ChooseInSharedCells(*state, for_each_tile));
