@@ -54,6 +54,9 @@ Result<std::string> SampledBunny(const TriangleMesh& mesh, uint64_t points,
                                  const std::filesystem::path& dir) {
   const std::string path = (dir / ("bunny-" + std::to_string(points) + ".ply")).string();
   if (!IsCachedSample(path, points)) {
+    std::error_code error;
+    std::filesystem::create_directories(dir, error);
+    if (error) return NotFoundError(dir.string() + ": cannot create it: " + error.message());
     PCM_RETURN_IF_ERROR(SampleTo(mesh, points, path).WithContext("sampling " + path));
   }
   ::sync();  // so that writing the sample back to disk does not overlap the runs
