@@ -29,7 +29,8 @@ pcm_library(pcm_sampling SOURCES sampling/surface_sampler.cc DEPS pcm_io)
 pcm_library(pcm_features SOURCES features/pca.cc features/classify.cc features/plane_fit.cc
             DEPS pcm_octree)
 pcm_library(pcm_simplify SOURCES simplify/budget.cc simplify/flat_grid.cc simplify/leaf_selection.cc
-            simplify/orientation.cc simplify/tile_analysis.cc simplify/tile_keeper.cc
+            simplify/orientation.cc simplify/tile_analysis.cc simplify/tile_halo.cc
+            simplify/tile_keeper.cc
             simplify/simplify.cc
             DEPS pcm_features pcm_tiles TBB::tbb)
 pcm_library(pcm_refine SOURCES refine/fan.cc refine/local_surface.cc refine/loop_rules.cc
