@@ -3,8 +3,6 @@
 // the job's directory goes with it.
 #include <atomic>
 #include <filesystem>
-#include <fstream>
-#include <iterator>
 #include <map>
 #include <string>
 
@@ -12,6 +10,7 @@
 
 #include "core/io/point_file.h"
 #include "core/pipeline/simplify_job.h"
+#include "tests/pipeline/job_files.h"
 #include "tests/support/models.h"
 #include "tests/support/test_support.h"
 #include "tests/tiles/fault_storage.h"
@@ -19,16 +18,10 @@
 namespace pcm {
 namespace {
 
-size_t EntriesIn(const std::filesystem::path& dir) {
-  size_t n = 0;
-  for ([[maybe_unused]] const auto& entry : std::filesystem::directory_iterator(dir)) ++n;
-  return n;
-}
+using testing::EntriesIn;
+using testing::PlySink;
 
-std::string Slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), {}};
-}
+std::string Slurp(const std::string& path) { return testing::ReadFileBytes(path); }
 
 class TiledJobTest : public ::testing::Test {
  protected:
@@ -109,12 +102,8 @@ TEST_F(TiledJobTest, AFullDiskEndsTheJobNamingTheFileAndLeavesNothing) {
     testing::FaultyStorage full(capacity);
     const std::string output = dir_->File("full.ply");
     auto summary = Run(output, Tiled(work, &full));
-    ASSERT_FALSE(summary.ok()) << capacity;
-    EXPECT_EQ(summary.status().code(), StatusCode::kResourceExhausted) << capacity;
-    EXPECT_NE(summary.status().message().find(work.string()), std::string::npos)
-        << summary.status().message();
-    EXPECT_EQ(EntriesIn(work), 0u) << capacity;
-    EXPECT_FALSE(std::filesystem::exists(output)) << "nothing committed";
+    testing::ExpectEndedCleanly(summary.status(), StatusCode::kResourceExhausted, work, output,
+                                "capacity " + std::to_string(capacity));
   }
 }
 
@@ -130,10 +119,8 @@ TEST_F(TiledJobTest, CancellingInAnyPassLeavesNothing) {
     };
     const std::string output = dir_->File("cancelled.ply");
     auto summary = Run(output, Tiled(work), context);
-    ASSERT_FALSE(summary.ok()) << PhaseName(phase);
-    EXPECT_EQ(summary.status().code(), StatusCode::kCancelled) << PhaseName(phase);
-    EXPECT_EQ(EntriesIn(work), 0u) << PhaseName(phase);
-    EXPECT_FALSE(std::filesystem::exists(output));
+    testing::ExpectEndedCleanly(summary.status(), StatusCode::kCancelled, work, output,
+                                PhaseName(phase));
   }
 }
 

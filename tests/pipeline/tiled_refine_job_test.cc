@@ -4,8 +4,6 @@
 #include <atomic>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
-#include <iterator>
 #include <map>
 #include <string>
 
@@ -14,6 +12,7 @@
 #include "core/io/point_file.h"
 #include "core/pipeline/refine_job.h"
 #include "core/pipeline/simplify_job.h"
+#include "tests/pipeline/job_files.h"
 #include "tests/support/models.h"
 #include "tests/support/test_support.h"
 #include "tests/tiles/fault_storage.h"
@@ -21,23 +20,10 @@
 namespace pcm {
 namespace {
 
-size_t EntriesIn(const std::filesystem::path& dir) {
-  size_t n = 0;
-  for ([[maybe_unused]] const auto& entry : std::filesystem::directory_iterator(dir)) ++n;
-  return n;
-}
+using testing::EntriesIn;
+using testing::PlySink;
 
-std::string Slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), {}};
-}
-
-SinkFactory PlySink(const std::string& path) {
-  return [path](const OutputHeader& header) {
-    return OpenPlyWriter(
-        path, PlyWriteOptions{{.normals = true, .features = true}, header.comments, header.origin});
-  };
-}
+std::string Slurp(const std::string& path) { return testing::ReadFileBytes(path); }
 
 class TiledRefineJobTest : public ::testing::Test {
  protected:
@@ -125,12 +111,8 @@ TEST_F(TiledRefineJobTest, AFullDiskEndsTheJobNamingTheFileAndLeavesNothing) {
     testing::FaultyStorage full(capacity);
     const std::string output = dir_->File("full.ply");
     auto summary = Run(c.compact, output, Tiled(work, &full));
-    ASSERT_FALSE(summary.ok()) << capacity;
-    EXPECT_EQ(summary.status().code(), StatusCode::kResourceExhausted) << capacity;
-    EXPECT_NE(summary.status().message().find(work.string()), std::string::npos)
-        << summary.status().message();
-    EXPECT_EQ(EntriesIn(work), 0u) << capacity;
-    EXPECT_FALSE(std::filesystem::exists(output)) << "nothing committed";
+    testing::ExpectEndedCleanly(summary.status(), StatusCode::kResourceExhausted, work, output,
+                                "capacity " + std::to_string(capacity));
   }
 }
 
@@ -147,10 +129,8 @@ TEST_F(TiledRefineJobTest, CancellingInAnyPassLeavesNothing) {
     };
     const std::string output = dir_->File("cancelled.ply");
     auto summary = Run(c.compact, output, Tiled(work), context);
-    ASSERT_FALSE(summary.ok()) << PhaseName(phase);
-    EXPECT_EQ(summary.status().code(), StatusCode::kCancelled) << PhaseName(phase);
-    EXPECT_EQ(EntriesIn(work), 0u) << PhaseName(phase);
-    EXPECT_FALSE(std::filesystem::exists(output));
+    testing::ExpectEndedCleanly(summary.status(), StatusCode::kCancelled, work, output,
+                                PhaseName(phase));
   }
 }
 
