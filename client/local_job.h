@@ -2,6 +2,11 @@
 // PLY, print the summary. Shared by `pcm simplify` and `pcm refine`.
 #pragma once
 
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
 #include <iostream>
 #include <string>
 #include <vector>
@@ -10,6 +15,7 @@
 #include <spdlog/spdlog.h>
 
 #include "client/progress_bar.h"
+#include "core/base/status.h"
 #include "core/io/point_file.h"
 #include "core/pipeline/job.h"
 
@@ -24,6 +30,25 @@ inline SinkFactory PlySinkTo(const std::string& output) {
   };
 }
 
+// Whether `output` can be written, checked before a job starts rather than found when its result
+// is ready: its directory must exist and be writable, and it must not be a directory itself.
+inline Status CheckOutputPath(const std::string& output) {
+  const std::filesystem::path path(output);
+  const std::filesystem::path dir = path.has_parent_path() ? path.parent_path() : ".";
+  std::error_code error;
+  if (std::filesystem::is_directory(path, error)) {
+    return InvalidArgumentError(output + ": the output is a directory; give a file name");
+  }
+  if (!std::filesystem::is_directory(dir, error)) {
+    return NotFoundError(output + ": the output's directory " + dir.string() + " does not exist");
+  }
+  if (access(dir.c_str(), W_OK) != 0) {
+    return PermissionDeniedError(output + ": cannot write in " + dir.string() + ": " +
+                                 std::strerror(errno));
+  }
+  return Status::Ok();
+}
+
 // Runs `run(source, sink factory, context)` on `input`, then prints its summary with `json_of`
 // or `text_of` and warns when the target was not reached. Returns the exit code.
 template <typename Run, typename JsonOf, typename TextOf>
@@ -32,6 +57,10 @@ int RunLocalJob(const char* command, const std::string& input, const std::string
   auto source = OpenPointFile(input, read);
   if (!source.ok()) {
     spdlog::error("{}", source.status().ToString());
+    return 1;
+  }
+  if (const Status writable = CheckOutputPath(output); !writable.ok()) {
+    spdlog::error("{}", writable.ToString());
     return 1;
   }
   ProgressBar bar(!json);

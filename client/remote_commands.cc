@@ -61,6 +61,7 @@ int RunRemoteJob(const char* command, const std::string& input, const std::strin
   if (!remote.ok()) return Fail(remote.status());
   auto source = OpenPointFile(input, read);
   if (!source.ok()) return Fail(source.status());
+  if (const Status writable = CheckOutputPath(output); !writable.ok()) return Fail(writable);
   ProgressBar bar(!json);
   auto result =
       call(*remote, **source, PlySinkTo(output), [&](const Progress& p) { bar.Update(p); });

@@ -75,6 +75,15 @@ TEST(CliTest, ErrorsNameTheProblemAndExitNonZero) {
   CommandRun rate = Pcm("simplify " + bad + " " + dir.File("out.ply") + " --rate 2");
   EXPECT_EQ(rate.exit_code, 1);
   EXPECT_NE(rate.out.find("rate 2"), std::string::npos) << rate.out;
+
+  // An output that cannot be written is refused before the job starts.
+  const std::string kitten = testing::DataPath("kitten.xyz");
+  CommandRun nowhere = Pcm("simplify " + kitten + " " + dir.File("missing/out.ply"));
+  EXPECT_EQ(nowhere.exit_code, 1);
+  EXPECT_NE(nowhere.out.find("the output's directory"), std::string::npos) << nowhere.out;
+  CommandRun onto_dir = Pcm("refine " + kitten + " " + dir.path().string() + " --factor 2");
+  EXPECT_EQ(onto_dir.exit_code, 1);
+  EXPECT_NE(onto_dir.out.find("the output is a directory"), std::string::npos) << onto_dir.out;
 }
 
 TEST(CliTest, RefineCompareRenderRoundTrip) {

@@ -186,7 +186,7 @@ TEST_F(EngineFlagsTest, TheSummaryNamesTilesAndPeakDiskWhenThereAreSeveral) {
 TEST_F(EngineFlagsTest, FailedRunsLeaveNothingInTheWorkDir) {
   const fs::path work = dir_.path() / "work";
   fs::create_directories(work);
-  // The output's directory is missing: found once the input is in tiles on disk.
+  // The output's directory is missing: found before the job starts, so no tiles are written.
   const std::string nowhere = (dir_.path() / "missing" / "out.ply").string();
   Outcome no_dir = Pcm(
       dir_, {"simplify", medium_, nowhere, "--memory-limit", "64M", "--work-dir", work.string()});
