@@ -29,7 +29,8 @@ pcm_library(pcm_sampling SOURCES sampling/surface_sampler.cc DEPS pcm_io)
 pcm_library(pcm_features SOURCES features/pca.cc features/classify.cc features/plane_fit.cc
             DEPS pcm_octree)
 pcm_library(pcm_simplify SOURCES simplify/budget.cc simplify/flat_grid.cc simplify/leaf_selection.cc
-            simplify/orientation.cc simplify/tile_analysis.cc simplify/tile_halo.cc
+            simplify/grid_cells.cc simplify/orientation.cc simplify/tile_analysis.cc
+            simplify/tile_halo.cc
             simplify/tile_keeper.cc
             simplify/simplify.cc
             DEPS pcm_features pcm_tiles TBB::tbb)
