@@ -156,7 +156,8 @@ Result<RefineStats> RefineInTiles(PointSource& source, const RefineOptions& opti
       tiling.root_shift = RefineRoundShift(leaf_side);
       tiling.tile_budget = plan.tile_budget;
       tiling.in_memory_points = plan.tile_budget;
-      PCM_ASSIGN_OR_RETURN(set, BuildTileSet(*next, storage, tiling, context));
+      PCM_ASSIGN_OR_RETURN(set, BuildTileSetFromRuns({kept.get(), added.get()}, box, info, storage,
+                                                     tiling, context));
       next.reset();
       spilled_before = kept->bytes() + added->bytes();
     }

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
+#include <span>
 #include <sstream>
 #include <string>
 #include <utility>
@@ -96,18 +98,27 @@ class TileSetBuilder {
       PCM_ASSIGN_OR_RETURN(const bool fits, ReadWhileFits(spill_progress));
       if (fits) return InMemory(spill_progress);
     }
-    SpillFile spill(storage_, options_.work_dir / kSpillName, set_.attributes_);
-    PCM_RETURN_IF_ERROR(SpillRest(spill, spill_progress));
+    // The source's own runs when it has them (BuildTileSetFromRuns), else a spill of it.
+    std::optional<SpillFile> spill;
+    std::vector<const SpillFile*> runs = runs_;
+    if (runs.empty()) {
+      spill.emplace(storage_, options_.work_dir / kSpillName, set_.attributes_);
+      PCM_RETURN_IF_ERROR(SpillRest(*spill, spill_progress));
+      runs = {&*spill};
+    } else {
+      for (const SpillFile* run : runs) set_.points_ += run->points();
+      set_.box_ = known_box_;
+    }
     PCM_RETURN_IF_ERROR(CheckCloud());
     set_.info_ = source_.info();
     set_.root_ = options_.RootAround(set_.box_);
-    PCM_ASSIGN_OR_RETURN(set_.plan_, Partition(spill));
+    PCM_ASSIGN_OR_RETURN(set_.plan_, Partition(runs));
     const size_t tiles = set_.plan_.tiles.size();
     auto files = std::make_unique<TileFiles>(storage_, options_.work_dir, tiles, set_.attributes_,
                                              options_.distribute_buffer_bytes / tiles);
-    PCM_RETURN_IF_ERROR(Distribute(spill, *files));
-    set_.peak_bytes_on_disk_ = spill.bytes() + files->peak_bytes_on_disk();
-    spill.Remove();
+    PCM_RETURN_IF_ERROR(Distribute(runs, *files));
+    set_.peak_bytes_on_disk_ = (spill ? spill->bytes() : 0) + files->peak_bytes_on_disk();
+    if (spill) spill->Remove();
     set_.files_ = std::move(files);
     set_.released_.assign(tiles, false);
     return std::move(set_);
@@ -188,34 +199,43 @@ class TileSetBuilder {
     return Status::Ok();
   }
 
-  // Calls visit(chunk, first) for the spill's points in chunks of options_.chunk_points.
+  // Calls visit(run, chunk, first) for the runs' points in chunks of options_.chunk_points, run
+  // after run; `first` counts points over all runs.
   template <typename Visit>
-  Status ForEachChunk(const SpillFile& spill, Phase phase, const char* doing, Visit&& visit) {
-    Throttle progress(context_, phase, spill.points());
+  Status ForEachChunk(std::span<const SpillFile* const> runs, Phase phase, const char* doing,
+                      Visit&& visit) {
+    uint64_t total = 0;
+    for (const SpillFile* run : runs) total += run->points();
+    Throttle progress(context_, phase, total);
     PointBatch chunk(set_.attributes_);
-    for (uint64_t first = 0; first < spill.points(); first += chunk.size()) {
-      if (context_.IsCancelled()) {
-        return CancelledError(std::string("job cancelled while ") + doing);
+    uint64_t before = 0;  // points of the runs before this one
+    for (const SpillFile* run : runs) {
+      for (uint64_t first = 0; first < run->points(); first += chunk.size()) {
+        if (context_.IsCancelled()) {
+          return CancelledError(std::string("job cancelled while ") + doing);
+        }
+        const size_t n =
+            static_cast<size_t>(std::min<uint64_t>(options_.chunk_points, run->points() - first));
+        PCM_RETURN_IF_ERROR(run->ReadBack(first, n, chunk));
+        PCM_RETURN_IF_ERROR(visit(*run, chunk, before + first));
+        progress.Update(before + first + n);
       }
-      const size_t n =
-          static_cast<size_t>(std::min<uint64_t>(options_.chunk_points, spill.points() - first));
-      PCM_RETURN_IF_ERROR(spill.ReadBack(first, n, chunk));
-      PCM_RETURN_IF_ERROR(visit(chunk, first));
-      progress.Update(first + n);
+      before += run->points();
     }
-    progress.Finish(spill.points());
+    progress.Finish(total);
     return Status::Ok();
   }
 
   // Pass 2: cell counts at a coarse level, merged into tiles.
-  Result<TilePlan> Partition(const SpillFile& spill) {
+  Result<TilePlan> Partition(std::span<const SpillFile* const> runs) {
     const int level = CountLevelFor(set_.points_, options_.tile_budget);
     // Counted in parallel, each thread into its own counts (merged, they do not depend on how the
     // points were split).
     tbb::enumerable_thread_specific<CellCounts> local(
         [&] { return CellCounts(set_.root_, level); });
     PCM_RETURN_IF_ERROR(ForEachChunk(
-        spill, Phase::kPartition, "partitioning its input", [&](const PointBatch& chunk, uint64_t) {
+        runs, Phase::kPartition, "partitioning its input",
+        [&](const SpillFile&, const PointBatch& chunk, uint64_t) {
           const auto positions = chunk.positions();
           tbb::parallel_for(tbb::blocked_range<size_t>(0, positions.size(), kParallelGrain),
                             [&](const tbb::blocked_range<size_t>& r) {
@@ -229,13 +249,13 @@ class TileSetBuilder {
   }
 
   // Pass 3: each point to its tile's file.
-  Status Distribute(const SpillFile& spill, TileFiles& files) {
+  Status Distribute(std::span<const SpillFile* const> runs, TileFiles& files) {
     const TilePlan& plan = set_.plan_;
     std::vector<int64_t> tile_of;
     tbb::enumerable_thread_specific<TileCache> caches;
     PCM_RETURN_IF_ERROR(ForEachChunk(
-        spill, Phase::kDistribute, "distributing its input",
-        [&](const PointBatch& chunk, uint64_t first) {
+        runs, Phase::kDistribute, "distributing its input",
+        [&](const SpillFile& run, const PointBatch& chunk, uint64_t first) {
           // Each point's tile, found in parallel; then the points appended in order.
           tile_of.resize(chunk.size());
           tbb::parallel_for(tbb::blocked_range<size_t>(0, chunk.size(), kParallelGrain),
@@ -248,7 +268,7 @@ class TileSetBuilder {
           for (size_t i = 0; i < chunk.size(); ++i) {
             const int64_t tile = tile_of[i];
             if (tile < 0) {
-              return InternalError(spill.path().string() + ": point " + std::to_string(first + i) +
+              return InternalError(run.path().string() + ": point " + std::to_string(first + i) +
                                    " lies in no tile of the plan");
             }
             PCM_RETURN_IF_ERROR(files.Add(static_cast<size_t>(tile), chunk, i));
@@ -266,10 +286,18 @@ class TileSetBuilder {
   PointBatch held_;     // the fast path's points
   PointBatch pending_;  // the chunk that did not fit
   uint64_t chunks_ = 0;
+  std::vector<const SpillFile*> runs_;  // BuildTileSetFromRuns: the source's runs, and their box
+  Box3f known_box_;
+
+  friend Result<TileSet> BuildTileSetFromRuns(std::vector<const SpillFile*> runs, const Box3f& box,
+                                              const CloudInfo& info, TileStorage& storage,
+                                              const TileSetOptions& options,
+                                              const JobContext& context);
 };
 
-Result<TileSet> BuildTileSet(PointSource& source, TileStorage& storage,
-                             const TileSetOptions& options, const JobContext& context) {
+namespace {
+
+Status ValidateTileSetOptions(const TileSetOptions& options) {
   if (options.tile_budget < 1) return InvalidArgumentError("tile_budget is 0, must be >= 1");
   if (options.chunk_points < 1) return InvalidArgumentError("chunk_points is 0, must be >= 1");
   if (!(options.root_shift >= 0) || !std::isfinite(options.root_shift)) {
@@ -280,7 +308,26 @@ Result<TileSet> BuildTileSet(PointSource& source, TileStorage& storage,
     return InvalidArgumentError("margin is " + std::to_string(options.margin) +
                                 ", must be finite and >= 0");
   }
+  return Status::Ok();
+}
+
+}  // namespace
+
+Result<TileSet> BuildTileSet(PointSource& source, TileStorage& storage,
+                             const TileSetOptions& options, const JobContext& context) {
+  PCM_RETURN_IF_ERROR(ValidateTileSetOptions(options));
   return TileSetBuilder(source, storage, options, context).Build();
+}
+
+Result<TileSet> BuildTileSetFromRuns(std::vector<const SpillFile*> runs, const Box3f& box,
+                                     const CloudInfo& info, TileStorage& storage,
+                                     const TileSetOptions& options, const JobContext& context) {
+  PCM_RETURN_IF_ERROR(ValidateTileSetOptions(options));
+  const std::unique_ptr<PointSource> source = ReadSpills(runs, info, options.chunk_points);
+  TileSetBuilder builder(*source, storage, options, context);
+  builder.runs_ = std::move(runs);
+  builder.known_box_ = box;
+  return builder.Build();
 }
 
 Result<PointBatch> TileSet::Read(size_t tile) {

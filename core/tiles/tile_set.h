@@ -21,6 +21,7 @@
 #include "core/geometry/point_batch.h"
 #include "core/io/point_stream.h"
 #include "core/octree/octree.h"
+#include "core/tiles/spill_file.h"
 #include "core/tiles/tile_files.h"
 #include "core/tiles/tile_plan.h"
 #include "core/tiles/tile_storage.h"
@@ -124,5 +125,13 @@ class TileSet {
 // tiled on disk even if it then delivers fewer points). REQUIRES: `storage` outlives the result.
 Result<TileSet> BuildTileSet(PointSource& source, TileStorage& storage,
                              const TileSetOptions& options, const JobContext& context);
+
+// As BuildTileSet for a cloud already in finished spill runs (a refinement round's output) whose
+// bounding box is known: partitioned and distributed from the runs, without spilling it again.
+// `info` is what the runs' source reports (its origin). The runs must carry options.attributes'
+// planes and outlive the call.
+Result<TileSet> BuildTileSetFromRuns(std::vector<const SpillFile*> runs, const Box3f& box,
+                                     const CloudInfo& info, TileStorage& storage,
+                                     const TileSetOptions& options, const JobContext& context);
 
 }  // namespace pcm

@@ -319,6 +319,45 @@ TEST(TileSetTest, NormalsAndFeaturesRoundTripWhenAsked) {
 }
 
 // 200 k points with normals: 4.8 MB of records, spilled in a 4 MiB append and a 0.6 MB one.
+// A refinement round's output in two runs gives the tiles its spill would: the same plan, box,
+// root and points per tile, with nothing spilled again.
+TEST(TileSetTest, TilesFromSpillRunsEqualTilesFromTheirSource) {
+  const Attributes tagged{.normals = true};
+  const PointBatch cloud = Planes(Fandisk(20'000), tagged);
+  ScratchDir dir;
+  auto storage = LocalTileStorage();
+  PointBatch first(tagged), second(tagged);
+  for (size_t i = 0; i < cloud.size(); ++i) (i < 7'000 ? first : second).AppendFrom(cloud, i);
+  SpillFile a(*storage, dir.path() / "a.pts", tagged), b(*storage, dir.path() / "b.pts", tagged);
+  ASSERT_TRUE(a.Add(first).ok() && a.Finish().ok() && b.Add(second).ok() && b.Finish().ok());
+  TileSetOptions options = Options(dir, 1'000, tagged);
+  options.root_shift = 0.01;
+  BatchSource source(cloud, 900);
+  Result<TileSet> spilled = BuildTileSet(source, *storage, options, JobContext{});
+  ASSERT_TRUE(spilled.ok()) << spilled.status().ToString();
+  ScratchDir other;  // tile files have fixed names: one set a directory
+  options.work_dir = other.path();
+  Result<TileSet> runs = BuildTileSetFromRuns({&a, &b}, BoundingBox(cloud.positions()),
+                                              source.info(), *storage, options, JobContext{});
+  ASSERT_TRUE(runs.ok()) << runs.status().ToString();
+  ASSERT_GT(runs->tiles(), 10u);
+  ASSERT_EQ(runs->tiles(), spilled->tiles());
+  EXPECT_EQ(runs->root().min, spilled->root().min);
+  EXPECT_EQ(runs->root().side, spilled->root().side);
+  EXPECT_EQ(runs->peak_bytes_on_disk(), spilled->peak_bytes_on_disk() - a.bytes() - b.bytes())
+      << "the runs are not spilled again";
+  for (size_t t = 0; t < runs->tiles(); ++t) {
+    ASSERT_EQ(runs->plan().tiles[t].key, spilled->plan().tiles[t].key) << t;
+    auto mine = runs->Read(t), theirs = spilled->Read(t);
+    ASSERT_TRUE(mine.ok() && theirs.ok());
+    ASSERT_EQ(mine->size(), theirs->size()) << t;
+    for (size_t i = 0; i < mine->size(); ++i) {
+      ASSERT_EQ(mine->positions()[i], theirs->positions()[i]) << t << " " << i;
+      ASSERT_EQ(mine->normals()[i], theirs->normals()[i]) << t << " " << i;
+    }
+  }
+}
+
 TEST(TileSetTest, FullDiskIsResourceExhaustedNamingTheFileAndLeavesNothing) {
   const PointBatch& cloud = Fandisk(200'000);
   const uint64_t spill_bytes = cloud.size() * 24;
