@@ -182,5 +182,48 @@ TEST_F(TiledRefineJobTest, DegenerateCloudsGiveTheInMemoryBytesWhenTiled) {
   }
 }
 
+// The compact bunny moved to georeferenced coordinates (x ≈ 500 000 m), refined in tiles, gives
+// the moved result of the unmoved one: with its first point at 0, the reader takes the move as
+// the origin, so the offsets, every choice and the written points are the unmoved ones, up to
+// the double rounding of the written coordinates.
+TEST_F(TiledRefineJobTest, AMovedCloudRefinedInTilesGivesTheMovedResult) {
+  const std::filesystem::path work = dir_->File("work-moved");
+  std::filesystem::create_directories(work);
+  auto compact = ReadPointFile(cases_.at("bunny.off").compact, ReadOptions{});
+  ASSERT_TRUE(compact.ok()) << compact.status().ToString();
+  PointBatch cloud = std::move(*compact);
+  const Vec3f first = cloud.positions()[0];
+  for (Vec3f& p : cloud.positions()) p -= first;
+  const Vec3d shift(500'000, 4'500'000, 100);
+  const std::string here = dir_->File("here.ply"), there = dir_->File("there.ply");
+  ASSERT_TRUE(WritePlyFile(here, cloud).ok());
+  ASSERT_TRUE(WritePlyFile(there, cloud, {}, shift).ok());
+  RefineOptions options;
+  options.factor = 4;
+  auto refine = [&](const std::string& input, const std::string& output, Vec3d& origin) {
+    auto source = OpenPointFile(input, ReadOptions{});
+    EXPECT_TRUE(source.ok());
+    auto summary = RunRefineJob(**source, PlySink(output), options, {}, Tiled(work));
+    EXPECT_TRUE(summary.ok()) << summary.status().ToString();
+    EXPECT_GT(summary.ok() ? summary->tiles : 0, 10u);
+    auto read = ReadPointFile(output, ReadOptions{}, &origin);
+    EXPECT_TRUE(read.ok()) << read.status().ToString();
+    return read.ok() ? std::move(*read) : PointBatch();
+  };
+  Vec3d here_origin, there_origin;
+  const PointBatch near = refine(here, dir_->File("here-out.ply"), here_origin);
+  const PointBatch far = refine(there, dir_->File("there-out.ply"), there_origin);
+  EXPECT_EQ(here_origin, Vec3d::Zero());
+  EXPECT_EQ(there_origin, shift);
+  ASSERT_EQ(near.size(), 4 * cloud.size());
+  ASSERT_EQ(far.size(), near.size());
+  for (size_t i = 0; i < near.size(); ++i) {
+    ASSERT_LT((near.positions()[i] - far.positions()[i]).cwiseAbs().maxCoeff(), 1e-8f) << i;
+    ASSERT_EQ(near.normals()[i], far.normals()[i]) << i;
+    ASSERT_EQ(near.features()[i], far.features()[i]) << i;
+  }
+  EXPECT_EQ(EntriesIn(work), 0u);
+}
+
 }  // namespace
 }  // namespace pcm
