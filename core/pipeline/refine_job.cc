@@ -86,19 +86,131 @@ class BatchSource final : public PointSource {
   bool delivered_ = false;
 };
 
+// Refinement round by round in tiles (core/refine/tiled_refine.h): each round's output is spilled
+// tile by tile in two runs (the tiles' points in leaf order, then their new points), which the
+// next round tiles again; the last round's runs are copied to the output.
+class RoundsInTiles {
+ public:
+  RoundsInTiles(const RefineOptions& options, uint64_t target, const CloudInfo& info,
+                const std::filesystem::path& dir, TileStorage& storage, const MemoryPlan& plan,
+                const JobContext& context)
+      : options_(options),
+        target_(target),
+        info_(info),
+        dir_(dir),
+        storage_(storage),
+        plan_(plan),
+        context_(context) {}
+
+  // Runs the rounds from the input's tiles until the target is met, the rounds run out or a
+  // round adds nothing. `tiling` cuts each round's cloud.
+  Result<RefineStats> Run(TileSet input, TileSetOptions tiling, RefineJobSummary& summary) {
+    RefineStats stats;
+    stats.input_points = input.points();
+    stats.target_points = target_;
+    stats.input_extent = input.box().Extent().cast<double>();
+    box_ = input.box();
+    points_ = input.points();
+    std::optional<TileSet> set = std::move(input);
+    double leaf_side = 0, moved_sum = 0;
+    for (int round = 0; round < options_.max_rounds && points_ < target_; ++round) {
+      if (!set) {
+        tiling.root_shift = RefineRoundShift(leaf_side);
+        PCM_ASSIGN_OR_RETURN(set, BuildTileSetFromRuns({kept_.get(), added_.get()}, box_, info_,
+                                                       storage_, tiling, context_));
+      }
+      PCM_ASSIGN_OR_RETURN(const TiledRound result, Round(round, *set, summary));
+      set.reset();
+      stats.rounds.push_back(result.round);
+      for (int f = 0; f < kFeatureCount; ++f) {
+        stats.added_by_feature[f] += result.added_by_feature[f];
+      }
+      moved_sum += result.moved_sum;
+      points_ += result.round.added;
+      box_ = result.box;
+      leaf_side = result.leaf_side;
+      if (result.round.added == 0) break;
+    }
+    unrefined_ = std::move(set);  // when no round ran
+    CompleteRefineStats(stats, box_.Extent().cast<double>(), moved_sum);
+    return stats;
+  }
+
+  // Writes the last round's output to the sink; the input's tiles when no round ran (the target
+  // was the input's count).
+  Status Write(PointSink& sink) {
+    if (unrefined_) {
+      for (size_t t = 0; t < unrefined_->tiles(); ++t) {
+        PCM_ASSIGN_OR_RETURN(const PointBatch tile, unrefined_->Read(t));
+        unrefined_->Release(t);
+        PCM_RETURN_IF_ERROR(sink.Write(tile));
+      }
+      return Status::Ok();
+    }
+    return CopyAll(*ReadSpills({kept_.get(), added_.get()}, info_), sink, context_);
+  }
+
+ private:
+  // One round over `set`, its output spilled; the last round's runs go once the tiles are made.
+  Result<TiledRound> Round(int round, TileSet& set, RefineJobSummary& summary) {
+    const uint64_t spilled_before = kept_ ? kept_->bytes() + added_->bytes() : 0;
+    const Attributes tagged{.normals = true, .features = true};
+    const std::string prefix = "round-" + std::to_string(round);
+    auto kept = std::make_unique<SpillFile>(storage_, dir_ / (prefix + "-points.pts"), tagged);
+    auto added = std::make_unique<SpillFile>(storage_, dir_ / (prefix + "-added.pts"), tagged);
+    kept_.reset();
+    added_.reset();
+    summary.tiles = std::max(summary.tiles, set.tiles());
+    pipeline_internal::TileSetTiles tiles(set);
+    pipeline_internal::FileScratch scratch(storage_, dir_);
+    uint64_t made = 0;
+    PCM_ASSIGN_OR_RETURN(
+        TiledRound result,
+        RefineRoundTiled(
+            tiles, target_ - points_, options_,
+            [&](size_t, PointBatch&& tile_points, PointBatch&& tile_added) -> Status {
+              PCM_RETURN_IF_ERROR(kept->Add(tile_points));
+              PCM_RETURN_IF_ERROR(added->Add(tile_added));
+              made += tile_added.size();
+              context_.Report(Phase::kRefine, points_ + made, target_);
+              return Status::Ok();
+            },
+            context_, TiledRoundOptions{plan_.tiles_in_flight, &scratch}));
+    PCM_RETURN_IF_ERROR(kept->Finish());
+    PCM_RETURN_IF_ERROR(added->Finish());
+    // On disk at once: the last round's output while the tiles were made; then the tiles, the
+    // round's scratch and its output.
+    const uint64_t tile_bytes = set.in_memory() ? 0 : set.points() * kTaggedRecordBytes;
+    summary.peak_disk_bytes =
+        std::max({summary.peak_disk_bytes, spilled_before + set.peak_bytes_on_disk(),
+                  tile_bytes + scratch.peak_bytes() + kept->bytes() + added->bytes()});
+    kept_ = std::move(kept);
+    added_ = std::move(added);
+    return result;
+  }
+
+  const RefineOptions& options_;
+  const uint64_t target_;
+  const CloudInfo& info_;
+  const std::filesystem::path& dir_;
+  TileStorage& storage_;
+  const MemoryPlan& plan_;
+  const JobContext& context_;
+  uint64_t points_ = 0;
+  Box3f box_;
+  std::unique_ptr<SpillFile> kept_, added_;  // the last round's output
+  std::optional<TileSet> unrefined_;
+};
+
 // The job once it knows where its files go: the input cut into tiles; refined whole in memory
-// when the output it asks for fits, else round after round in tiles (core/refine/
-// tiled_refine.h), each round's output spilled tile by tile (the tiles' points, then their new
-// points) as the next round's input, and the last round's copied to the sink.
+// when the output it asks for fits, else round by round in tiles.
 Result<RefineStats> RefineInTiles(PointSource& source, const RefineOptions& options,
                                   const std::filesystem::path& dir, TileStorage& storage,
                                   const EngineOptions& engine, const SinkFactory& open_sink,
                                   const JobContext& context, RefineJobSummary& summary) {
   const auto start = Clock::now();
-  const Attributes tagged{.normals = true, .features = true};
-  const std::optional<uint64_t> declared = source.info().point_count;
   uint64_t expected = 0;  // the target, when the input's count is declared
-  if (declared) {
+  if (const std::optional<uint64_t> declared = source.info().point_count) {
     if (const Result<uint64_t> target = RefineTarget(options, *declared); target.ok()) {
       expected = *target;
     }
@@ -109,21 +221,22 @@ Result<RefineStats> RefineInTiles(PointSource& source, const RefineOptions& opti
   tiling.tile_budget = plan.tile_budget;
   tiling.in_memory_points = std::max(plan.in_memory_points, plan.tile_budget);
   tiling.distribute_buffer_bytes = plan.distribute_buffer_bytes;
-  tiling.attributes = tagged;
+  tiling.attributes = Attributes{.normals = true, .features = true};
   tiling.margin = 1e-3;  // refinement's round cube (RefineRoundTiled)
-  PCM_ASSIGN_OR_RETURN(TileSet first, BuildTileSet(source, storage, tiling, context));
+  PCM_ASSIGN_OR_RETURN(TileSet input, BuildTileSet(source, storage, tiling, context));
   summary.seconds_read = SecondsSince(start);
-  const uint64_t input_points = first.points();
+  const uint64_t input_points = input.points();
   PCM_ASSIGN_OR_RETURN(const uint64_t target, RefineTarget(options, input_points));
-  const CloudInfo info = first.info();
+  const CloudInfo info = input.info();
   auto open = [&]() {
     return open_sink(
         {RefineHeaderComments(options, input_points, options.original_points), info.origin});
   };
   plan = RefinePlanFor(engine, target, context.threads);
-  std::optional<TileSet> set;
-  if (first.in_memory()) {
-    PCM_ASSIGN_OR_RETURN(PointBatch cloud, WholeCloudOf(first));
+  tiling.tile_budget = plan.tile_budget;
+  tiling.in_memory_points = plan.tile_budget;
+  if (input.in_memory()) {
+    PCM_ASSIGN_OR_RETURN(PointBatch cloud, WholeCloudOf(input));
     if (target <= plan.in_memory_points) {
       PCM_ASSIGN_OR_RETURN(RefineResult result, Refine(std::move(cloud), options, context));
       const auto write_start = Clock::now();
@@ -132,91 +245,17 @@ Result<RefineStats> RefineInTiles(PointSource& source, const RefineOptions& opti
       summary.seconds_write = SecondsSince(write_start);
       return result.stats;
     }
-    BatchSource whole(std::move(cloud), info);
-    tiling.tile_budget = plan.tile_budget;
-    tiling.in_memory_points = plan.tile_budget;
-    PCM_ASSIGN_OR_RETURN(set, BuildTileSet(whole, storage, tiling, context));
-  } else {
-    set = std::move(first);
+    BatchSource whole(std::move(cloud), info);  // too much output for one tile: cut it
+    PCM_ASSIGN_OR_RETURN(input, BuildTileSet(whole, storage, tiling, context));
   }
 
   const auto refine_start = Clock::now();
-  RefineStats stats;
-  stats.input_points = input_points;
-  stats.target_points = target;
-  stats.input_extent = set->box().Extent().cast<double>();
-  Box3f box = set->box();
-  uint64_t points = input_points;
-  double leaf_side = 0, moved_sum = 0;
-  std::unique_ptr<SpillFile> kept, added;  // the last round's output
-  std::unique_ptr<PointSource> next;       // ... read back
-  uint64_t spilled_before = 0;             // its bytes
-  for (int round = 0; round < options.max_rounds && points < target; ++round) {
-    if (!set) {
-      tiling.root_shift = RefineRoundShift(leaf_side);
-      tiling.tile_budget = plan.tile_budget;
-      tiling.in_memory_points = plan.tile_budget;
-      PCM_ASSIGN_OR_RETURN(set, BuildTileSetFromRuns({kept.get(), added.get()}, box, info, storage,
-                                                     tiling, context));
-      next.reset();
-      spilled_before = kept->bytes() + added->bytes();
-    }
-    summary.tiles = std::max(summary.tiles, set->tiles());
-    const std::string prefix = "round-" + std::to_string(round);
-    auto round_kept = std::make_unique<SpillFile>(storage, dir / (prefix + "-points.pts"), tagged);
-    auto round_added = std::make_unique<SpillFile>(storage, dir / (prefix + "-added.pts"), tagged);
-    kept.reset();
-    added.reset();
-    pipeline_internal::TileSetTiles tiles(*set);
-    pipeline_internal::FileScratch scratch(storage, dir);
-    uint64_t made = 0;
-    PCM_ASSIGN_OR_RETURN(
-        const TiledRound result,
-        RefineRoundTiled(
-            tiles, target - points, options,
-            [&](size_t, PointBatch&& tile_points, PointBatch&& tile_added) -> Status {
-              PCM_RETURN_IF_ERROR(round_kept->Add(tile_points));
-              PCM_RETURN_IF_ERROR(round_added->Add(tile_added));
-              made += tile_added.size();
-              context.Report(Phase::kRefine, points + made, target);
-              return Status::Ok();
-            },
-            context, TiledRoundOptions{plan.tiles_in_flight, &scratch}));
-    PCM_RETURN_IF_ERROR(round_kept->Finish());
-    PCM_RETURN_IF_ERROR(round_added->Finish());
-    // The round's tiles, its scratch and its output at once; before, the last round's output
-    // while the tiles were made.
-    const uint64_t tile_bytes = set->in_memory() ? 0 : set->points() * kTaggedRecordBytes;
-    summary.peak_disk_bytes =
-        std::max({summary.peak_disk_bytes, spilled_before + set->peak_bytes_on_disk(),
-                  tile_bytes + scratch.peak_bytes() + round_kept->bytes() + round_added->bytes()});
-    set.reset();
-    kept = std::move(round_kept);
-    added = std::move(round_added);
-    stats.rounds.push_back(result.round);
-    for (int f = 0; f < kFeatureCount; ++f) stats.added_by_feature[f] += result.added_by_feature[f];
-    moved_sum += result.moved_sum;
-    points += result.round.added;
-    box = result.box;
-    leaf_side = result.leaf_side;
-    next = ReadSpills({kept.get(), added.get()}, info);
-    if (result.round.added == 0) break;
-  }
-  CompleteRefineStats(stats, box.Extent().cast<double>(), moved_sum);
+  RoundsInTiles rounds(options, target, info, dir, storage, plan, context);
+  PCM_ASSIGN_OR_RETURN(RefineStats stats, rounds.Run(std::move(input), tiling, summary));
   stats.seconds = SecondsSince(refine_start);
-
   const auto write_start = Clock::now();
   PCM_ASSIGN_OR_RETURN(std::unique_ptr<PointSink> sink, open());
-  if (next) {
-    PCM_RETURN_IF_ERROR(CopyAll(*next, *sink, context));
-  } else {
-    // No round ran (the target is the input): the input's points, tile by tile.
-    for (size_t t = 0; t < set->tiles(); ++t) {
-      PCM_ASSIGN_OR_RETURN(const PointBatch tile, set->Read(t));
-      set->Release(t);
-      PCM_RETURN_IF_ERROR(sink->Write(tile));
-    }
-  }
+  PCM_RETURN_IF_ERROR(rounds.Write(*sink));
   PCM_RETURN_IF_ERROR(sink->Commit());
   summary.seconds_write = SecondsSince(write_start);
   return stats;

@@ -1,6 +1,8 @@
 // RunRefineJob through the tiled engine: compact clouds of the bunny and fandisk (simplified from
 // 1 M sampled points) refined back to 1 M points, in hundreds of tiles on disk round after round,
 // give the in-memory job's bytes; and whatever happens the job's directory goes with it.
+#include <algorithm>
+#include <array>
 #include <atomic>
 #include <cstdio>
 #include <filesystem>
@@ -180,6 +182,36 @@ TEST_F(TiledRefineJobTest, DegenerateCloudsGiveTheInMemoryBytesWhenTiled) {
     EXPECT_TRUE(Slurp(tiled) == Slurp(whole)) << name;
     EXPECT_EQ(EntriesIn(work), 0u) << name;
   }
+}
+
+// Factor 1 asks for the input itself: a tiled input comes back whole, in tile order.
+TEST_F(TiledRefineJobTest, FactorOneCopiesATiledInput) {
+  const std::filesystem::path work = dir_->File("work-copy");
+  std::filesystem::create_directories(work);
+  const std::string& compact = cases_.at("fandisk.off").compact;
+  const std::string output = dir_->File("copy.ply");
+  auto source = OpenPointFile(compact, ReadOptions{});
+  ASSERT_TRUE(source.ok());
+  RefineOptions options;
+  options.factor = 1;
+  auto summary = RunRefineJob(**source, PlySink(output), options, {}, Tiled(work));
+  ASSERT_TRUE(summary.ok()) << summary.status().ToString();
+  EXPECT_TRUE(summary->stats.rounds.empty());
+  auto in = ReadPointFile(compact, ReadOptions{});
+  auto out = ReadPointFile(output, ReadOptions{});
+  ASSERT_TRUE(in.ok() && out.ok());
+  ASSERT_EQ(out->size(), in->size());
+  auto sorted = [](const PointBatch& b) {
+    std::vector<std::array<float, 7>> records;
+    for (size_t i = 0; i < b.size(); ++i) {
+      const Vec3f p = b.positions()[i], n = b.normals()[i];
+      records.push_back({p.x(), p.y(), p.z(), n.x(), n.y(), n.z(), float(b.features()[i])});
+    }
+    std::sort(records.begin(), records.end());
+    return records;
+  };
+  EXPECT_TRUE(sorted(*out) == sorted(*in)) << "the same points, normals and tags";
+  EXPECT_EQ(EntriesIn(work), 0u);
 }
 
 // The compact bunny moved to georeferenced coordinates (x ≈ 500 000 m), refined in tiles, gives
