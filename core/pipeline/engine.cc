@@ -67,10 +67,6 @@ MemoryPlan MemoryPlanFor(const EngineOptions& options, uint64_t points, int thre
   return plan;
 }
 
-uint64_t RefineMemoryFor(uint64_t points) {
-  return kFixedBytes + points * kRefineBytesPerWholePoint;
-}
-
 MemoryPlan RefinePlanFor(const EngineOptions& options, uint64_t target_points, int threads) {
   MemoryPlan plan = MemoryPlanFor(options, 0, threads);
   const uint64_t held =

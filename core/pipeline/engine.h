@@ -44,10 +44,6 @@ struct MemoryPlan {
 // whole cloud.
 MemoryPlan MemoryPlanFor(const EngineOptions& options, uint64_t points, int threads);
 
-// The memory refinement needs for an output of `points` points, which it holds whole (measured:
-// 68 bytes a point at 10 M points), with the process's fixed share.
-uint64_t RefineMemoryFor(uint64_t points);
-
 // The plan for a refine job asking for about `target_points` (0 when not known yet): an output
 // up to in_memory_points is refined whole in memory; a larger one round by round in tiles of
 // tile_budget points, each tile in flight with two rings of leaves around it.
