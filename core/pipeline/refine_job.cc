@@ -164,18 +164,17 @@ class RoundsInTiles {
     pipeline_internal::TileSetTiles tiles(set);
     pipeline_internal::FileScratch scratch(storage_, dir_);
     uint64_t made = 0;
-    PCM_ASSIGN_OR_RETURN(
-        TiledRound result,
-        RefineRoundTiled(
-            tiles, target_ - points_, options_,
-            [&](size_t, PointBatch&& tile_points, PointBatch&& tile_added) -> Status {
-              PCM_RETURN_IF_ERROR(kept->Add(tile_points));
-              PCM_RETURN_IF_ERROR(added->Add(tile_added));
-              made += tile_added.size();
-              context_.Report(Phase::kRefine, points_ + made, target_);
-              return Status::Ok();
-            },
-            context_, TiledRoundOptions{plan_.tiles_in_flight, &scratch}));
+    PCM_ASSIGN_OR_RETURN(TiledRound result,
+                         RefineRoundTiled(
+                             tiles, target_ - points_, options_,
+                             [&](size_t, const PointBatch& tile, size_t own) -> Status {
+                               PCM_RETURN_IF_ERROR(kept->Add(tile, 0, own));
+                               PCM_RETURN_IF_ERROR(added->Add(tile, own, tile.size()));
+                               made += tile.size() - own;
+                               context_.Report(Phase::kRefine, points_ + made, target_);
+                               return Status::Ok();
+                             },
+                             context_, TiledRoundOptions{plan_.tiles_in_flight, &scratch}));
     PCM_RETURN_IF_ERROR(kept->Finish());
     PCM_RETURN_IF_ERROR(added->Finish());
     // On disk at once: the last round's output while the tiles were made; then the tiles, the

@@ -140,27 +140,10 @@ Result<RefineResult> Refine(PointBatch cloud, const RefineOptions& options,
                             const JobContext& context) {
   const auto start = Clock::now();
   if (cloud.empty()) return InvalidArgumentError("the cloud has no points");
-  if (!cloud.attributes().normals) {
-    return FailedPreconditionError(
-        "the cloud has no normals: refine needs the oriented normals pcm simplify writes (run "
-        "`pcm simplify IN OUT --rate 1` to add them)");
-  }
+  PCM_RETURN_IF_ERROR(refine_internal::PrepareCloud(cloud));
   PCM_ASSIGN_OR_RETURN(const uint64_t target, RefineTarget(options, cloud.size()));
   if (target >= std::numeric_limits<uint32_t>::max()) {
     return ResourceExhaustedError("a single tile holds at most 2^32 - 1 points");
-  }
-  if (!cloud.attributes().features) {
-    PointBatch tagged(Attributes{.normals = true, .features = true});
-    tagged.Reserve(cloud.size());
-    for (size_t i = 0; i < cloud.size(); ++i) {
-      tagged.Append(cloud.positions()[i], cloud.normals()[i], Feature::kFlat);
-    }
-    cloud = std::move(tagged);
-  }
-  for (const Vec3f& n : cloud.normals()) {
-    if (!(std::abs(n.squaredNorm() - 1) < 1e-2f)) {
-      return InvalidArgumentError("the cloud's normals must be unit vectors");
-    }
   }
 
   cloud.Reserve(target);  // rounds grow the cloud in place (RefineRoundOnce)

@@ -259,6 +259,28 @@ Cloud CloudOf(const RoundView& view) { return {view.positions, view.normals, vie
 
 }  // namespace
 
+Status PrepareCloud(PointBatch& cloud) {
+  if (!cloud.attributes().normals) {
+    return FailedPreconditionError(
+        "the cloud has no normals: refine needs the oriented normals pcm simplify writes (run "
+        "`pcm simplify IN OUT --rate 1` to add them)");
+  }
+  if (!cloud.attributes().features) {
+    PointBatch tagged(Attributes{.normals = true, .features = true});
+    tagged.Reserve(cloud.size());
+    for (size_t i = 0; i < cloud.size(); ++i) {
+      tagged.Append(cloud.positions()[i], cloud.normals()[i], Feature::kFlat);
+    }
+    cloud = std::move(tagged);
+  }
+  for (const Vec3f& n : cloud.normals()) {
+    if (!(std::abs(n.squaredNorm() - 1) < 1e-2f)) {
+      return InvalidArgumentError("the cloud's normals must be unit vectors");
+    }
+  }
+  return Status::Ok();
+}
+
 uint32_t RoundView::FirstOwnPoint() const {
   return own_begin < own_end ? tree.leaves()[own_begin].begin : 0;
 }

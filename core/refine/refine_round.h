@@ -9,6 +9,7 @@
 #include <span>
 #include <vector>
 
+#include "core/base/status.h"
 #include "core/geometry/box.h"
 #include "core/geometry/point_batch.h"
 #include "core/octree/octree.h"
@@ -38,6 +39,10 @@ struct RoundView {
   uint32_t FirstOwnPoint() const;
   uint32_t EndOwnPoint() const;
 };
+
+// Makes `cloud` what a round reads: FAILED_PRECONDITION without normals, INVALID_ARGUMENT when a
+// normal is not a unit vector; missing feature tags become flat.
+Status PrepareCloud(PointBatch& cloud);
 
 // A point's local surface (LocalSurface::FromCoefficients), fitted once in the fan pass.
 struct StoredSurface {

@@ -66,23 +66,7 @@ Result<PointBatch> ReadTile(CloudTiles& tiles, size_t t) {
     return DataLossError(TileName(t) + " read " + std::to_string(points.size()) + " points of " +
                          std::to_string(tiles.points(t)));
   }
-  if (!points.attributes().normals) {
-    return FailedPreconditionError(
-        "the cloud has no normals: refine needs the oriented normals pcm simplify writes");
-  }
-  if (!points.attributes().features) {
-    PointBatch tagged(kTagged);
-    tagged.Reserve(points.size());
-    for (size_t i = 0; i < points.size(); ++i) {
-      tagged.Append(points.positions()[i], points.normals()[i], Feature::kFlat);
-    }
-    points = std::move(tagged);
-  }
-  for (const Vec3f& n : points.normals()) {
-    if (!(std::abs(n.squaredNorm() - 1) < 1e-2f)) {
-      return InvalidArgumentError("the cloud's normals must be unit vectors");
-    }
-  }
+  PCM_RETURN_IF_ERROR(refine_internal::PrepareCloud(points));
   return points;
 }
 
@@ -254,18 +238,12 @@ Result<TiledRound> RefineRoundTiled(CloudTiles& tiles, uint64_t needed,
       flow, [&](size_t t) -> Result<PointBatch> { return may_cut ? take(t) : make(t); },
       [&](size_t t, PointBatch&& both) -> Status {
         const size_t own = tiles.points(t);
-        PointBatch added(kTagged);
-        added.Resize(both.size() - own);
-        std::copy(both.positions().begin() + own, both.positions().end(),
-                  added.positions().begin());
-        std::copy(both.normals().begin() + own, both.normals().end(), added.normals().begin());
-        std::copy(both.features().begin() + own, both.features().end(), added.features().begin());
-        both.Resize(own);
         result.box.Extend(BoundingBox(both.positions()));
-        result.box.Extend(BoundingBox(added.positions()));
-        for (const Feature f : added.features()) ++result.added_by_feature[static_cast<int>(f)];
-        result.round.added += added.size();
-        return output(t, std::move(both), std::move(added));
+        for (const Feature f : both.features().subspan(own)) {
+          ++result.added_by_feature[static_cast<int>(f)];
+        }
+        result.round.added += both.size() - own;
+        return output(t, both, own);
       },
       context));
   for (size_t t = 0; t < n; ++t) {

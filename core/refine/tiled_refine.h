@@ -39,9 +39,9 @@ struct TiledRound {
 };
 
 // Receives tile t's share of the round, serially in tile order: its points in the leaf order of
-// the round's tree, and the new points its spokes made. The round's cloud afterwards, as Refine
-// holds it, is every tile's points followed by every tile's new points.
-using RoundTileOutput = std::function<Status(size_t tile, PointBatch&& points, PointBatch&& added)>;
+// the round's tree, [0, own), then the new points its spokes made. The round's cloud afterwards,
+// as Refine holds it, is every tile's own points followed by every tile's new points.
+using RoundTileOutput = std::function<Status(size_t tile, const PointBatch& points, size_t own)>;
 
 // One round over `tiles`, whose root must be the round's cube (Cube::Around(box, 1e-3) shifted
 // by RefineRoundShift) and whose tiles are nodes of its octree (each tile's parent holding more

@@ -1,6 +1,7 @@
 #include "core/tiles/spill_file.h"
 
 #include <algorithm>
+#include <cassert>
 #include <string>
 #include <utility>
 
@@ -54,15 +55,17 @@ SpillFile::SpillFile(TileStorage& storage, std::filesystem::path path, Attribute
   buffer_.reserve(buffer_records_ * record_bytes_);
 }
 
-Status SpillFile::Add(const PointBatch& chunk) {
-  for (size_t begin = 0; begin < chunk.size();) {
+Status SpillFile::Add(const PointBatch& chunk, size_t begin, size_t end) {
+  assert(begin <= end && end <= chunk.size());
+  const size_t n = end - begin;
+  while (begin < end) {
     const size_t room = buffer_records_ - buffer_.size() / record_bytes_;
-    const size_t end = std::min(chunk.size(), begin + room);
-    tiles_internal::EncodeRecords(chunk, begin, end, attributes_, buffer_);
-    begin = end;
+    const size_t last = std::min(end, begin + room);
+    tiles_internal::EncodeRecords(chunk, begin, last, attributes_, buffer_);
+    begin = last;
     if (buffer_.size() >= buffer_records_ * record_bytes_) PCM_RETURN_IF_ERROR(WriteBuffer());
   }
-  points_ += chunk.size();
+  points_ += n;
   return Status::Ok();
 }
 

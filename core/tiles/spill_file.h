@@ -29,7 +29,9 @@ class SpillFile {
 
   // Appends the chunk's points. Errors name the file (RESOURCE_EXHAUSTED for a full disk).
   // REQUIRES: chunk carries the attributes.
-  Status Add(const PointBatch& chunk);
+  Status Add(const PointBatch& chunk) { return Add(chunk, 0, chunk.size()); }
+  // Appends the chunk's points [begin, end).
+  Status Add(const PointBatch& chunk, size_t begin, size_t end);
   // Writes what the buffer holds; then the run can be read back.
   Status Finish();
 

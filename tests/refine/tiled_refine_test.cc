@@ -85,9 +85,8 @@ TEST(TiledRefineTest, ARoundOverTilesGivesTheWholeRoundsPoints) {
       PointBatch points(cloud.attributes()), added(cloud.attributes());
       auto round = RefineRoundTiled(
           tiles, needed, options,
-          [&](size_t, PointBatch&& tile_points, PointBatch&& tile_added) {
-            points.AppendAll(tile_points);
-            added.AppendAll(tile_added);
+          [&](size_t, const PointBatch& tile, size_t own) {
+            for (size_t i = 0; i < tile.size(); ++i) (i < own ? points : added).AppendFrom(tile, i);
             return Status::Ok();
           },
           {}, TiledRoundOptions{.max_in_flight = 2, .scratch = nullptr});
@@ -114,7 +113,7 @@ TEST(TiledRefineTest, BadRoundsAreRefused) {
   MemoryTiles tiles(no_normals, root, 1000);
   RefineOptions options;
   options.factor = 2;
-  auto ignore = [](size_t, PointBatch&&, PointBatch&&) { return Status::Ok(); };
+  auto ignore = [](size_t, const PointBatch&, size_t) { return Status::Ok(); };
   auto round = RefineRoundTiled(tiles, 2, options, ignore);
   ASSERT_FALSE(round.ok());
   EXPECT_EQ(round.status().code(), StatusCode::kFailedPrecondition);
