@@ -40,6 +40,11 @@ double Total(std::span<const LeafBudget> leaves, double t, std::vector<double>& 
   return sum;
 }
 
+// The level search stops within a thousandth of a point of the target, or when the bracket is
+// narrower than any point's share can tell.
+constexpr double kLevelTolerance = 1e-3;
+constexpr double kLevelWidth = 0x1p-47;
+
 }  // namespace
 
 std::vector<uint32_t> AllocateBudget(std::span<const LeafBudget> leaves, uint64_t target) {
@@ -48,18 +53,30 @@ std::vector<uint32_t> AllocateBudget(std::span<const LeafBudget> leaves, uint64_
   target = std::min(target, available);
   std::vector<uint32_t> keep(leaves.size(), 0);
   if (target == 0) return keep;
-  // Bisection on the level t: Total is continuous and non-decreasing, Total(2) = available.
+  // The level t where Total meets the target. Total is continuous, non-decreasing and piecewise
+  // linear, Total(2) = available: regula falsi with the Illinois step (halving the weight of an
+  // end that stays) brackets it in a dozen sums where bisection takes 48.
   double lo = 0, hi = 2;
   std::vector<double> sums;
-  for (int it = 0; it < 48 && hi - lo > 0; ++it) {  // 2 / 2^48: far below one point's share
-    const double mid = 0.5 * (lo + hi);
-    if (Total(leaves, mid, sums) < static_cast<double>(target)) {
-      lo = mid;
+  const double wanted = static_cast<double>(target);
+  double excess_lo = -wanted, excess_hi = Total(leaves, hi, sums) - wanted;  // Illinois-weighted
+  double true_excess_hi = excess_hi;
+  int kept_end = 0;  // -1: lo moved last, +1: hi moved last
+  for (int it = 0; it < 64 && true_excess_hi > kLevelTolerance && hi - lo > kLevelWidth; ++it) {
+    double mid = (lo * excess_hi - hi * excess_lo) / (excess_hi - excess_lo);
+    if (!(mid > lo && mid < hi)) mid = 0.5 * (lo + hi);
+    const double excess = Total(leaves, mid, sums) - wanted;
+    if (excess < 0) {
+      lo = mid, excess_lo = excess;
+      if (kept_end == -1) excess_hi *= 0.5;
+      kept_end = -1;
     } else {
-      hi = mid;
+      hi = mid, excess_hi = true_excess_hi = excess;
+      if (kept_end == 1) excess_lo *= 0.5;
+      kept_end = 1;
     }
   }
-  const double scale = static_cast<double>(target) / std::max(Total(leaves, hi, sums), 1e-300);
+  const double scale = wanted / std::max(true_excess_hi + wanted, 1e-300);
   // Cumulative rounding, so the sum is exact: leaf i keeps round(prefix_i) - round(prefix_i-1).
   double prefix = 0;
   uint64_t kept = 0;

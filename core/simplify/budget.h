@@ -22,7 +22,7 @@ struct LeafBudget {
 // Points to keep per leaf, summing to exactly min(target, Σ available). Monotone: a larger
 // target never keeps fewer points in a leaf. Minimums come first; then every leaf keeps the
 // same fraction of its points times its weight. Fractions are rounded cumulatively in leaf order
-// (at a quarter point a leaf, every fourth leaf keeps one). Deterministic, O(leaves · 48).
+// (at a quarter point a leaf, every fourth leaf keeps one). Deterministic, O(leaves · a dozen).
 std::vector<uint32_t> AllocateBudget(std::span<const LeafBudget> leaves, uint64_t target);
 
 }  // namespace pcm
