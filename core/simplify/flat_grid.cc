@@ -112,105 +112,6 @@ std::vector<std::pair<uint64_t, uint32_t>> KeptByPriority(
   return out;
 }
 
-}  // namespace
-
-struct FlatGridPlan::State {
-  Cube root;
-  size_t tiles = 0;
-  bool all = false;
-  bool none = false;
-  double cells_per_side = 1;
-  ExtraRule extras;
-  std::unordered_map<uint64_t, SharedCell> shared;  // cells that may straddle tiles
-  std::vector<uint64_t> shared_chosen;              // their chosen points, global, ascending
-  std::optional<TileCells> cells;                   // a single tile's, on the final grid
-
-  Grid grid() const { return Grid(root, cells_per_side); }
-  bool one_tile() const { return tiles == 1; }
-};
-
-namespace {
-
-using State = FlatGridPlan::State;
-
-// The cells of the grid over all tiles. With one tile, keeps its cells (with boxes) in `state`.
-Result<uint64_t> CountCells(State& state, const Grid& grid, uint64_t expected,
-                            const GridTileVisitor& for_each_tile) {
-  uint64_t inside = 0;
-  CellIndex straddling;
-  straddling.Clear(1024);
-  TileCells buffer;  // the cells of one tile of many, tile after tile
-  PCM_RETURN_IF_ERROR(for_each_tile([&](const GridTile& tile) {
-    // One tile: its cells stay for the later steps, gathered into the last pass's buffers.
-    TileCells& cells =
-        !state.one_tile() ? buffer : (state.cells ? *state.cells : state.cells.emplace());
-    GatherTileCells(tile, grid, state.root, state.one_tile(), state.one_tile(), expected, cells);
-    for (size_t c = 0; c < cells.size(); ++c) {
-      if (cells.inside[c]) {
-        ++inside;
-      } else {
-        straddling.Insert(cells.keys[c]);
-      }
-    }
-    return Status::Ok();
-  }));
-  return inside + straddling.size();
-}
-
-// The cells per side whose cell count is the largest not above `count` (or the finest grid).
-// Cell counts grow about as the square of cells per side on a surface: a secant step in that
-// model, then bisection, until the count is within 0.5 % below the target. `area` estimates the
-// grid points' area from their leaves' squared sides.
-Result<double> SearchCellsPerSide(State& state, uint64_t count, uint64_t total, double area,
-                                  const GridTileVisitor& for_each_tile, uint64_t& cells_found) {
-  const Cube& root = state.root;
-  // A plane crosses a cube's cells in more cells than its area / side² (measured: 1.33 times as
-  // many on the bundled models), so the guess starts that much finer.
-  double guess = root.side * std::sqrt(double(count) / std::max(area, 1e-300)) * kFirstGuessScale;
-  double below = 0, above = kMaxCellsPerSide;  // cells per side known to give <= / > count
-  uint64_t below_cells = 0;
-  double gathered = -1;  // the grid whose cells state.cells holds
-  const uint64_t tolerance = std::max<uint64_t>(1, count / 200);
-  for (int pass = 0; pass < kMaxSearchPasses; ++pass) {
-    guess = std::clamp(guess, 1.0, kMaxCellsPerSide);
-    if (!(guess > below && guess < above)) guess = 0.5 * (below + above);
-    PCM_ASSIGN_OR_RETURN(const uint64_t cells,
-                         CountCells(state, Grid(root, guess), count, for_each_tile));
-    gathered = guess;
-    if (cells <= count) {
-      if (cells >= below_cells) below = guess, below_cells = cells;
-      if (count - cells <= tolerance || guess >= kMaxCellsPerSide) break;
-    } else {
-      above = guess;
-    }
-    guess *= std::sqrt(double(count) / double(cells));
-    if (cells >= total) guess = 0.5 * (below + above);  // every point alone: halve
-  }
-  if (below == 0) below = 1.0;
-  cells_found = below_cells;
-  if (gathered != below && (state.one_tile() || below_cells == 0)) {
-    PCM_ASSIGN_OR_RETURN(cells_found, CountCells(state, Grid(root, below), count, for_each_tile));
-  }
-  return below;
-}
-
-// Calls visit(cell key, members, inside) for every cell of every tile on the final grid; a cell
-// straddling tiles is visited once per tile holding some of it, with that tile's share.
-Status ForEachCell(State& state, uint64_t expected, const GridTileVisitor& for_each_tile,
-                   const std::function<void(const TileCells&, size_t)>& visit) {
-  if (state.one_tile()) {
-    for (size_t c = 0; c < state.cells->size(); ++c) visit(*state.cells, c);
-    return Status::Ok();
-  }
-  const Grid grid = state.grid();
-  TileCells cells;  // reused tile after tile
-  return for_each_tile([&](const GridTile& tile) {
-    GatherTileCells(tile, grid, state.root, false, true, expected, cells);
-    for (size_t c = 0; c < cells.size(); ++c) visit(cells, c);
-    return Status::Ok();
-  });
-}
-
 // The keys of the inside cells holding most points, enough to settle which of the cells tied at
 // ExtraRule::tie_members take an extra point without another pass over the tiles: every inside
 // cell with more members than a floor, which rises while more than `extra` cells lie above it
@@ -243,6 +144,146 @@ class FullestCells {
   uint64_t stored_ = 0;
   std::map<uint32_t, std::vector<uint64_t>> by_members_;
 };
+
+// The sizes of the cells of one grid, merged over all tiles: what the extra points are planned
+// from. Cells inside a tile are tallied; those that may straddle tiles are kept whole.
+struct CellSizes {
+  // REQUIRES: extra_bound at least the extra points the grid will have (FullestCells).
+  explicit CellSizes(uint64_t extra_bound) : fullest(extra_bound) {}
+
+  void AddInside(uint64_t key, uint32_t members) {
+    ++inside;
+    ++inside_by_members[members];
+    fullest.Add(members, key);
+  }
+  void AddShared(uint64_t key, const CellBox& box, uint32_t members) {
+    SharedCell& cell = shared[key];
+    cell.box.Extend(box);
+    cell.members += members;
+  }
+  uint64_t cells() const { return inside + shared.size(); }
+  // (members, cells) over all cells, ascending.
+  std::vector<std::pair<uint32_t, uint64_t>> Histogram() const {
+    std::unordered_map<uint32_t, uint64_t> by_members = inside_by_members;
+    for (const auto& [key, cell] : shared) ++by_members[cell.members];
+    std::vector<std::pair<uint32_t, uint64_t>> histogram(by_members.begin(), by_members.end());
+    std::sort(histogram.begin(), histogram.end());
+    return histogram;
+  }
+
+  uint64_t inside = 0;
+  std::unordered_map<uint32_t, uint64_t> inside_by_members;
+  FullestCells fullest;  // of the inside cells
+  std::unordered_map<uint64_t, SharedCell> shared;
+};
+
+}  // namespace
+
+struct FlatGridPlan::State {
+  Cube root;
+  size_t tiles = 0;
+  bool all = false;
+  bool none = false;
+  double cells_per_side = 1;
+  ExtraRule extras;
+  std::unordered_map<uint64_t, SharedCell> shared;  // cells that may straddle tiles
+  std::vector<uint64_t> shared_chosen;              // their chosen points, global, ascending
+  std::optional<TileCells> cells;                   // a single tile's, on the final grid
+
+  Grid grid() const { return Grid(root, cells_per_side); }
+  bool one_tile() const { return tiles == 1; }
+};
+
+namespace {
+
+using State = FlatGridPlan::State;
+
+// Tallies the cells of the grid over all tiles into `sizes`. With one tile, keeps its cells (with
+// boxes) in `state`.
+Status CountCells(State& state, const Grid& grid, uint64_t expected,
+                  const GridTileVisitor& for_each_tile, CellSizes& sizes) {
+  TileCells buffer;  // the cells of one tile of many, tile after tile
+  return for_each_tile([&](const GridTile& tile) {
+    // One tile: its cells stay for the later steps, gathered into the last pass's buffers.
+    TileCells& cells =
+        !state.one_tile() ? buffer : (state.cells ? *state.cells : state.cells.emplace());
+    GatherTileCells(tile, grid, state.root, state.one_tile(), true, expected, cells);
+    for (size_t c = 0; c < cells.size(); ++c) {
+      if (cells.inside[c]) {
+        sizes.AddInside(cells.keys[c], cells.members[c]);
+      } else {
+        sizes.AddShared(cells.keys[c], cells.boxes[c], cells.members[c]);
+      }
+    }
+    return Status::Ok();
+  });
+}
+
+// The cells per side whose cell count is the largest not above `count` (or the finest grid),
+// with its cells' sizes. Cell counts grow about as the square of cells per side on a surface: a
+// secant step in that model, then bisection, until the count is within 0.5 % below the target.
+// `area` estimates the grid points' area. Each pass tallies its cells, so the grid chosen in the
+// last pass needs no other.
+Result<std::pair<double, CellSizes>> SearchCellsPerSide(State& state, uint64_t count,
+                                                        uint64_t total, double area,
+                                                        const GridTileVisitor& for_each_tile) {
+  const Cube& root = state.root;
+  // A plane crosses a cube's cells in more cells than its area / side² (measured: 1.33 times as
+  // many on the bundled models), so the guess starts that much finer.
+  double guess = root.side * std::sqrt(double(count) / std::max(area, 1e-300)) * kFirstGuessScale;
+  double below = 0, above = kMaxCellsPerSide;  // cells per side known to give <= / > count
+  uint64_t below_cells = 0;
+  const uint64_t tolerance = std::max<uint64_t>(1, count / 200);
+  CellSizes below_sizes(tolerance);
+  bool below_tallied = false;  // below_sizes holds the grid `below`, which is within the tolerance
+  double gathered = -1;        // the grid whose cells state.cells holds
+  for (int pass = 0; pass < kMaxSearchPasses; ++pass) {
+    guess = std::clamp(guess, 1.0, kMaxCellsPerSide);
+    if (!(guess > below && guess < above)) guess = 0.5 * (below + above);
+    CellSizes sizes(tolerance);
+    PCM_RETURN_IF_ERROR(CountCells(state, Grid(root, guess), count, for_each_tile, sizes));
+    const uint64_t cells = sizes.cells();
+    gathered = guess;
+    if (cells <= count) {
+      if (cells >= below_cells) {
+        below = guess, below_cells = cells;
+        below_tallied = count - cells <= tolerance;
+        if (below_tallied) below_sizes = std::move(sizes);
+      }
+      if (count - cells <= tolerance || guess >= kMaxCellsPerSide) break;
+    } else {
+      above = guess;
+    }
+    guess *= std::sqrt(double(count) / double(cells));
+    if (cells >= total) guess = 0.5 * (below + above);  // every point alone: halve
+  }
+  if (below == 0) below = 1.0;
+  if (below_tallied && (!state.one_tile() || gathered == below)) {
+    return std::pair<double, CellSizes>(below, std::move(below_sizes));
+  }
+  // Tallied again: the extras are bounded by what the grid's count left (all of `count` when the
+  // grid was never counted, which happens only at one cell per side).
+  CellSizes sizes(count - std::min(count, below_cells));
+  PCM_RETURN_IF_ERROR(CountCells(state, Grid(root, below), count, for_each_tile, sizes));
+  return std::pair<double, CellSizes>(below, std::move(sizes));
+}
+
+// Calls visit(cell key, members, inside) for every cell of every tile on the final grid; a cell
+// straddling tiles is visited once per tile holding some of it, with that tile's share.
+Status ForEachCell(State& state, uint64_t expected, const GridTileVisitor& for_each_tile,
+                   const std::function<void(const TileCells&, size_t)>& visit) {
+  if (state.one_tile()) {
+    for (size_t c = 0; c < state.cells->size(); ++c) visit(*state.cells, c);
+    return Status::Ok();
+  }
+  const Grid grid = state.grid();
+  TileCells cells;  // reused tile after tile
+  return for_each_tile([&](const GridTile& tile) {
+    GatherTileCells(tile, grid, state.root, false, true, expected, cells);
+    for (size_t c = 0; c < cells.size(); ++c) visit(cells, c);
+    return Status::Ok();
+  });
+}
 
 // Decides ExtraRule from the cells' sizes: `cells` cells in all, `count` points to keep.
 Status PlanExtras(State& state, uint64_t count, uint64_t cells,
@@ -366,28 +407,42 @@ Status ChooseInSharedCells(State& state, const GridTileVisitor& for_each_tile) {
 
 }  // namespace
 
+void GridExtent::Add(std::span<const Leaf> leaves, std::span<const uint8_t> density) {
+  for (size_t i = 0; i < leaves.size(); ++i) {
+    if (density[i] == 0) continue;
+    density_by_level_[leaves[i].key.level()] += density[i];
+    points_ += leaves[i].count;
+  }
+}
+
+void GridExtent::Add(const GridExtent& other) {
+  points_ += other.points_;
+  for (size_t level = 0; level < density_by_level_.size(); ++level) {
+    density_by_level_[level] += other.density_by_level_[level];
+  }
+}
+
+double GridExtent::Area(const Cube& root) const {
+  double area = 0;
+  for (size_t level = 0; level < density_by_level_.size(); ++level) {
+    const double side = root.CellSide(static_cast<int>(level));
+    area += side * side * double(density_by_level_[level]);
+  }
+  return area;
+}
+
 FlatGridPlan::FlatGridPlan(std::unique_ptr<State> state) : state_(std::move(state)) {}
 FlatGridPlan::FlatGridPlan(FlatGridPlan&&) noexcept = default;
 FlatGridPlan& FlatGridPlan::operator=(FlatGridPlan&&) noexcept = default;
 FlatGridPlan::~FlatGridPlan() = default;
 
 Result<FlatGridPlan> FlatGridPlan::Make(const Cube& root, size_t tiles, uint64_t count,
+                                        const GridExtent& extent,
                                         const GridTileVisitor& for_each_tile) {
   auto state = std::make_unique<State>();
   state->root = root;
   state->tiles = tiles;
-  // The grid points and, from their leaves' squared sides, an estimate of their area.
-  uint64_t total = 0;
-  double area = 0;
-  PCM_RETURN_IF_ERROR(for_each_tile([&](const GridTile& tile) {
-    for (size_t i = 0; i < tile.leaves.size(); ++i) {
-      if (tile.density[i] == 0) continue;
-      const double side = root.CellSide(tile.leaves[i].key.level());
-      area += side * side * tile.density[i];
-      total += tile.leaves[i].count;
-    }
-    return Status::Ok();
-  }));
+  const uint64_t total = extent.points();
   if (count >= total) {
     state->all = true;
     return FlatGridPlan(std::move(state));
@@ -396,36 +451,14 @@ Result<FlatGridPlan> FlatGridPlan::Make(const Cube& root, size_t tiles, uint64_t
     state->none = true;
     return FlatGridPlan(std::move(state));
   }
-  uint64_t grid_cells = 0;
-  PCM_ASSIGN_OR_RETURN(state->cells_per_side,
-                       SearchCellsPerSide(*state, count, total, area, for_each_tile, grid_cells));
-  FullestCells fullest(count - std::min(count, grid_cells));
-  // The cells' sizes, merging those that straddle tiles.
-  std::vector<std::pair<uint32_t, uint64_t>> histogram;  // (members, cells), ascending
-  {
-    std::unordered_map<uint32_t, uint64_t> by_members;
-    PCM_RETURN_IF_ERROR(
-        ForEachCell(*state, count, for_each_tile, [&](const TileCells& t, size_t c) {
-          if (t.inside[c]) {
-            ++by_members[t.members[c]];
-            fullest.Add(t.members[c], t.keys[c]);
-            return;
-          }
-          SharedCell& cell = state->shared[t.keys[c]];
-          cell.box.Extend(t.boxes[c]);
-          cell.members += t.members[c];
-        }));
-    for (const auto& [key, cell] : state->shared) ++by_members[cell.members];
-    histogram.assign(by_members.begin(), by_members.end());
-    std::sort(histogram.begin(), histogram.end());
-  }
-  uint64_t cells = 0;
-  for (const auto& [members, n] : histogram) cells += n;
-  if (cells != grid_cells) {
-    return InternalError("the flat grid counted " + std::to_string(cells) + " cells, then " +
-                         std::to_string(grid_cells));
-  }
-  PCM_RETURN_IF_ERROR(PlanExtras(*state, count, cells, for_each_tile, histogram, fullest));
+  PCM_ASSIGN_OR_RETURN(auto searched,
+                       SearchCellsPerSide(*state, count, total, extent.Area(root), for_each_tile));
+  state->cells_per_side = searched.first;
+  CellSizes& sizes = searched.second;
+  const std::vector<std::pair<uint32_t, uint64_t>> histogram = sizes.Histogram();
+  const uint64_t cells = sizes.cells();
+  state->shared = std::move(sizes.shared);
+  PCM_RETURN_IF_ERROR(PlanExtras(*state, count, cells, for_each_tile, histogram, sizes.fullest));
   if (!state->shared.empty()) {
     for (auto& [key, cell] : state->shared) cell.kept = state->extras.KeptOf(key, cell.members);
     PCM_RETURN_IF_ERROR(ChooseInSharedCells(*state, for_each_tile));

@@ -10,6 +10,7 @@
 // its own points (FlatGridPlan::SelectIn). The result does not depend on the tiling.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -33,6 +34,21 @@ struct GridTile {
   uint64_t first_point = 0;          // the global index of positions[0]: tiles' points in order
 };
 
+// The grid points' number and, from their leaves' levels, an estimate of their area: where the
+// cell-size search starts. Tallied tile by tile as whole numbers, so the same however the cloud is
+// tiled.
+class GridExtent {
+ public:
+  void Add(std::span<const Leaf> leaves, std::span<const uint8_t> density);
+  void Add(const GridExtent& other);
+  uint64_t points() const { return points_; }
+  double Area(const Cube& root) const;  // Σ leaf side² × density
+
+ private:
+  uint64_t points_ = 0;
+  std::array<uint64_t, kMaxOctreeDepth + 1> density_by_level_{};
+};
+
 // Calls visit on every tile in Morton order and returns the first error, of loading a tile or of
 // visit. The plan visits the tiles a few times (about one pass per step of its cell-size search).
 using GridTileVisitor = std::function<Status(const std::function<Status(const GridTile&)>& visit)>;
@@ -46,8 +62,9 @@ class FlatGridPlan {
   // points per kept point, each the point farthest from those the cell keeps. All points when
   // `count` reaches their number. Deterministic. Memory: the cells straddling tiles, and with a
   // single tile its cells (about 60 bytes a kept point).
+  // `extent` sums GridExtent::Add over every tile.
   static Result<FlatGridPlan> Make(const Cube& root, size_t tiles, uint64_t count,
-                                   const GridTileVisitor& for_each_tile);
+                                   const GridExtent& extent, const GridTileVisitor& for_each_tile);
 
   FlatGridPlan(FlatGridPlan&&) noexcept;
   FlatGridPlan& operator=(FlatGridPlan&&) noexcept;

@@ -59,6 +59,7 @@ struct TileGlobals {
   std::vector<simplify_internal::OutgoingMerge> merges_out;
   std::vector<LeafBudget> budgets;  // with the tile's own merges; others' are added later
   std::vector<uint8_t> density;     // the flat grid's, per leaf: the budget weight, or 0
+  GridExtent grid_extent;           // of the leaves with a density
 };
 
 LeafBudget BudgetOf(const LeafSummary& s, uint32_t available, const KeepCounts& keep) {
@@ -87,6 +88,7 @@ TileGlobals GlobalsOf(TileAnalysis& analysis, const SortedTile& sorted, const Ke
     const uint32_t target = summaries[i].merged_into;
     if (target != kNone && target != kElsewhere) g.budgets[target].available += leaves[i].count;
   }
+  g.grid_extent.Add(leaves, g.density);
   g.part_top_z = std::move(analysis.part_top_z);
   g.links = std::move(analysis.links);
   g.pending = std::move(analysis.pending);
@@ -493,7 +495,9 @@ Result<SimplifyStats> SimplifyTiled(SimplifyTiles& tiles, const SimplifyOptions&
     keep = AllocateBudget(budgets, stats.requested_points);
   }
   uint64_t flat_budget = 0;  // flat leaves' points are taken together on a grid
+  GridExtent grid_extent;
   for (size_t t = 0; t < n; ++t) {
+    grid_extent.Add(globals[t].grid_extent);
     for (size_t i = 0; i < globals[t].density.size(); ++i) {
       if (globals[t].density[i]) flat_budget += keep[first_leaf[t] + i];
     }
@@ -508,7 +512,7 @@ Result<SimplifyStats> SimplifyTiled(SimplifyTiles& tiles, const SimplifyOptions&
     return Status::Ok();
   };
   PCM_ASSIGN_OR_RETURN(FlatGridPlan grid,
-                       FlatGridPlan::Make(root, n, flat_budget, for_each_grid_tile));
+                       FlatGridPlan::Make(root, n, flat_budget, grid_extent, for_each_grid_tile));
 
   // Pass 3: each tile's points, emitted in tile order as soon as they are made.
   TileFlowOptions flow;
