@@ -190,6 +190,37 @@ PartLink ScoreLink(uint32_t a_part, const LinkEnd& a, uint32_t b_part, const Lin
       static_cast<int8_t>(Relation(a.normal, b.normal) * a.sign * b.sign)};
 }
 
+std::vector<PartLink> StrongestLinks(std::span<const PartLink> links) {
+  struct Ranked {
+    uint64_t pair;
+    int8_t bucket;
+    uint32_t at;
+  };
+  std::vector<Ranked> ranked;
+  ranked.reserve(links.size());
+  for (uint32_t i = 0; i < links.size(); ++i) {
+    const PartLink& l = links[i];
+    if (l.bucket < 0) continue;
+    const uint64_t pair = uint64_t{std::min(l.a, l.b)} << 32 | std::max(l.a, l.b);
+    ranked.push_back({pair, l.bucket, i});
+  }
+  // By pair, the highest bucket first, then the first link.
+  std::sort(ranked.begin(), ranked.end(), [](const Ranked& x, const Ranked& y) {
+    if (x.pair != y.pair) return x.pair < y.pair;
+    if (x.bucket != y.bucket) return x.bucket > y.bucket;
+    return x.at < y.at;
+  });
+  std::vector<uint8_t> kept(links.size(), 0);
+  for (size_t k = 0; k < ranked.size(); ++k) {
+    if (k == 0 || ranked[k].pair != ranked[k - 1].pair) kept[ranked[k].at] = 1;
+  }
+  std::vector<PartLink> out;
+  for (uint32_t i = 0; i < links.size(); ++i) {
+    if (links[i].bucket < 0 || kept[i]) out.push_back(links[i]);
+  }
+  return out;
+}
+
 std::vector<int8_t> OrientParts(std::span<const float> part_top_z,
                                 std::span<const PartLink> links) {
   const auto parts = static_cast<uint32_t>(part_top_z.size());

@@ -94,6 +94,11 @@ struct LinkEnd {
 // The scored link from part `a_part` (end `a`) to part `b_part` (end `b`).
 PartLink ScoreLink(uint32_t a_part, const LinkEnd& a, uint32_t b_part, const LinkEnd& b);
 
+// The links OrientParts needs of `links`: for each pair of parts, the first link of the highest
+// bucket, where it was; the others never change a flip (a part follows its best link, the first
+// among equals). Links with a negative bucket (not yet scored) all stay, in order.
+std::vector<PartLink> StrongestLinks(std::span<const PartLink> links);
+
 // Level 2: +1 or -1 per part (multiply its leaves' level-1 signs by it). `part_top_z` is each
 // part's seed's top z, parts in the order of the blocks; `links` as the blocks found them.
 std::vector<int8_t> OrientParts(std::span<const float> part_top_z, std::span<const PartLink> links);

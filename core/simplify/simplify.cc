@@ -90,7 +90,8 @@ TileGlobals GlobalsOf(TileAnalysis& analysis, const SortedTile& sorted, const Ke
   }
   g.grid_extent.Add(leaves, g.density);
   g.part_top_z = std::move(analysis.part_top_z);
-  g.links = std::move(analysis.links);
+  g.links = StrongestLinks(analysis.links);
+  std::vector<PartLink>().swap(analysis.links);
   g.pending = std::move(analysis.pending);
   g.boundary = std::move(analysis.boundary);
   g.merges_out = std::move(analysis.merges_out);
