@@ -57,9 +57,9 @@ struct TileGlobals {
   std::vector<simplify_internal::PendingLink> pending;
   std::vector<simplify_internal::BoundaryFrame> boundary;
   std::vector<simplify_internal::OutgoingMerge> merges_out;
-  std::vector<LeafBudget> budgets;  // with the tile's own merges; others' are added later
-  std::vector<uint8_t> density;     // the flat grid's, per leaf: the budget weight, or 0
-  GridExtent grid_extent;           // of the leaves with a density
+  BudgetTally budgets;           // of the tile's leaves, with the tile's own merges
+  std::vector<uint8_t> density;  // the flat grid's, per leaf: the budget weight, or 0
+  GridExtent grid_extent;        // of the leaves with a density
 };
 
 LeafBudget BudgetOf(const LeafSummary& s, uint32_t available, const KeepCounts& keep) {
@@ -74,19 +74,29 @@ LeafBudget BudgetOf(const LeafSummary& s, uint32_t available, const KeepCounts& 
   }
 }
 
-TileGlobals GlobalsOf(TileAnalysis& analysis, const SortedTile& sorted, const KeepCounts& keep) {
-  TileGlobals g;
-  const auto& summaries = analysis.leaves.summaries;
-  const auto leaves = sorted.leaves();
-  g.budgets.resize(summaries.size());
-  g.density.assign(summaries.size(), 0);
+// The budget of each leaf of a tile, with the tile's own merges; other tiles' are added later.
+std::vector<LeafBudget> BudgetsOf(std::span<const LeafSummary> summaries,
+                                  std::span<const Leaf> leaves, const KeepCounts& keep) {
+  std::vector<LeafBudget> budgets(summaries.size());
   for (size_t i = 0; i < summaries.size(); ++i) {
-    g.budgets[i] = BudgetOf(summaries[i], leaves[i].count, keep);
-    if (OnFlatGrid(summaries[i])) g.density[i] = summaries[i].flat_weight;
+    budgets[i] = BudgetOf(summaries[i], leaves[i].count, keep);
   }
   for (size_t i = 0; i < summaries.size(); ++i) {  // the tile's merged leaves' points
     const uint32_t target = summaries[i].merged_into;
-    if (target != kNone && target != kElsewhere) g.budgets[target].available += leaves[i].count;
+    if (target != kNone && target != kElsewhere) budgets[target].available += leaves[i].count;
+  }
+  return budgets;
+}
+
+TileGlobals GlobalsOf(TileAnalysis& analysis, const SortedTile& sorted,
+                      std::span<const LeafBudget> budgets) {
+  TileGlobals g;
+  const auto& summaries = analysis.leaves.summaries;
+  const auto leaves = sorted.leaves();
+  g.budgets.Add(budgets);
+  g.density.assign(summaries.size(), 0);
+  for (size_t i = 0; i < summaries.size(); ++i) {
+    if (OnFlatGrid(summaries[i])) g.density[i] = summaries[i].flat_weight;
   }
   g.grid_extent.Add(leaves, g.density);
   g.part_top_z = std::move(analysis.part_top_z);
@@ -147,10 +157,12 @@ struct IncomingMerge {
   Leaf source_leaf;  // in the source's tile
 };
 
-// Cross-tile merges by target tile; their points counted into the targets' budgets.
-Result<std::vector<std::vector<IncomingMerge>>> SendMerges(const TileKeeper& keeper,
+// Cross-tile merges by target tile; their points counted into the targets' budgets (kept and
+// tallied).
+Result<std::vector<std::vector<IncomingMerge>>> SendMerges(TileKeeper& keeper,
                                                            const TileIndex& tiles,
-                                                           std::vector<TileGlobals>& globals) {
+                                                           std::vector<TileGlobals>& globals,
+                                                           BudgetTally& tally) {
   std::vector<std::vector<IncomingMerge>> incoming(globals.size());
   for (size_t t = 0; t < globals.size(); ++t) {
     for (const simplify_internal::OutgoingMerge& m : globals[t].merges_out) {
@@ -162,11 +174,73 @@ Result<std::vector<std::vector<IncomingMerge>>> SendMerges(const TileKeeper& kee
   for (size_t t = 0; t < globals.size(); ++t) {
     if (incoming[t].empty()) continue;
     PCM_ASSIGN_OR_RETURN(const auto tree, keeper.Leaves(t));
+    PCM_ASSIGN_OR_RETURN(std::vector<LeafBudget> budgets, keeper.Budgets(t));
     for (const IncomingMerge& m : incoming[t]) {
-      globals[t].budgets[LeafIndexOf(tree->leaves(), m.target)].available += m.source_leaf.count;
+      LeafBudget& target = budgets[LeafIndexOf(tree->leaves(), m.target)];
+      tally.Add(target, -1);
+      target.available += m.source_leaf.count;
+      tally.Add(target);
     }
+    PCM_RETURN_IF_ERROR(keeper.PutBudgets(t, std::move(budgets)));
   }
   return incoming;
+}
+
+// Where the budget's rounding stands at each tile's first leaf, and the points each tile's leaves
+// take of those the rounding left short: what makes a tile's share of the budget (TileKeep).
+struct TileRounding {
+  BudgetLevel level;
+  std::vector<RoundingCarry> carry_at;
+  std::vector<uint64_t> top_up;
+};
+
+Result<std::vector<uint32_t>> TileKeep(const TileKeeper& keeper, const TileRounding& rounding,
+                                       size_t t) {
+  PCM_ASSIGN_OR_RETURN(const std::vector<LeafBudget> budgets, keeper.Budgets(t));
+  RoundingCarry carry = rounding.carry_at[t];
+  std::vector<uint32_t> keep = RoundShares(budgets, rounding.level, carry);
+  TopUp(budgets, keep, rounding.top_up[t]);
+  return keep;
+}
+
+uint64_t GridShare(std::span<const uint32_t> keep, std::span<const uint8_t> density) {
+  uint64_t sum = 0;
+  for (size_t i = 0; i < keep.size(); ++i) sum += density[i] ? keep[i] : 0;
+  return sum;
+}
+
+// The budget over all leaves, tile after tile in leaf order, as one run would round it; and the
+// flat grid's share of it (the points of the leaves on the grid).
+Result<TileRounding> RoundAcrossTiles(const TileKeeper& keeper, const BudgetLevel& level,
+                                      const std::vector<TileGlobals>& globals,
+                                      uint64_t& flat_budget) {
+  const size_t n = globals.size();
+  TileRounding out;
+  out.level = level;
+  out.carry_at.resize(n);
+  out.top_up.assign(n, 0);
+  std::vector<uint64_t> room(n);
+  RoundingCarry carry;
+  flat_budget = 0;
+  for (size_t t = 0; t < n; ++t) {
+    PCM_ASSIGN_OR_RETURN(const std::vector<LeafBudget> budgets, keeper.Budgets(t));
+    out.carry_at[t] = carry;
+    const std::vector<uint32_t> keep = RoundShares(budgets, level, carry);
+    room[t] = LeavesWithRoom(budgets, keep);
+    flat_budget += GridShare(keep, globals[t].density);
+  }
+  uint64_t short_by = level.target - std::min(level.target, carry.kept);
+  for (size_t t = 0; t < n && short_by > 0; ++t) {
+    out.top_up[t] = std::min(room[t], short_by);
+    short_by -= out.top_up[t];
+    // The grid's share of the points given.
+    RoundingCarry at = out.carry_at[t];
+    PCM_ASSIGN_OR_RETURN(const std::vector<LeafBudget> budgets, keeper.Budgets(t));
+    const uint64_t before = GridShare(RoundShares(budgets, level, at), globals[t].density);
+    PCM_ASSIGN_OR_RETURN(const std::vector<uint32_t> keep, TileKeep(keeper, out, t));
+    flat_budget += GridShare(keep, globals[t].density) - before;
+  }
+  return out;
 }
 
 // The special leaves merged into each leaf of one tile, as compressed rows in leaf order with
@@ -445,7 +519,6 @@ Result<SimplifyStats> SimplifyTiled(SimplifyTiles& tiles, const SimplifyOptions&
   // Pass 2: classes, special leaves and orientation's first level, tile by tile.
   start = Clock::now();
   std::vector<TileGlobals> globals(n);
-  std::atomic<uint64_t> leaves{0};
   PCM_RETURN_IF_ERROR(ForEachTile(
       n, run.max_in_flight, context, Phase::kAnalyze, "simplify", [&](size_t t) -> Status {
         PCM_ASSIGN_OR_RETURN(const auto sorted, keeper.Sorted(t));
@@ -460,8 +533,10 @@ Result<SimplifyStats> SimplifyTiled(SimplifyTiles& tiles, const SimplifyOptions&
           analysis = AnalyzeTile(
               TileView{halo.points, halo.tree, halo.own_begin, halo.own_end, index[t]}, options);
         }
-        leaves += own_leaves;
-        globals[t] = GlobalsOf(analysis, *sorted, options.keep);
+        std::vector<LeafBudget> budgets =
+            BudgetsOf(analysis.leaves.summaries, sorted->leaves(), options.keep);
+        globals[t] = GlobalsOf(analysis, *sorted, budgets);
+        PCM_RETURN_IF_ERROR(keeper.PutBudgets(t, std::move(budgets)));
         return keeper.PutResults(t, std::move(analysis.leaves));
       }));
   const PartFlips flips = OrientAcrossTiles(index, globals);
@@ -477,32 +552,18 @@ Result<SimplifyStats> SimplifyTiled(SimplifyTiles& tiles, const SimplifyOptions&
   // The budget over all leaves; then the flat grid over all tiles.
   start = Clock::now();
   context.Report(Phase::kSelect, 0, stats.requested_points);
-  PCM_ASSIGN_OR_RETURN(const auto incoming, SendMerges(keeper, index, globals));
-  std::vector<size_t> first_leaf(n + 1, 0);
-  std::vector<uint32_t> keep;
-  {
-    std::vector<LeafBudget> budgets;
-    if (n == 1) {
-      budgets = std::move(globals[0].budgets);
-    } else {
-      budgets.reserve(leaves.load());
-    }
-    for (size_t t = 0; t < n; ++t) {
-      if (n > 1)
-        budgets.insert(budgets.end(), globals[t].budgets.begin(), globals[t].budgets.end());
-      std::vector<LeafBudget>().swap(globals[t].budgets);
-      first_leaf[t + 1] = budgets.size();
-    }
-    keep = AllocateBudget(budgets, stats.requested_points);
-  }
-  uint64_t flat_budget = 0;  // flat leaves' points are taken together on a grid
+  BudgetTally tally;
   GridExtent grid_extent;
-  for (size_t t = 0; t < n; ++t) {
-    grid_extent.Add(globals[t].grid_extent);
-    for (size_t i = 0; i < globals[t].density.size(); ++i) {
-      if (globals[t].density[i]) flat_budget += keep[first_leaf[t] + i];
-    }
+  for (TileGlobals& g : globals) {
+    tally.Add(g.budgets);
+    g.budgets = BudgetTally();
+    grid_extent.Add(g.grid_extent);
   }
+  PCM_ASSIGN_OR_RETURN(const auto incoming, SendMerges(keeper, index, globals, tally));
+  uint64_t flat_budget = 0;  // flat leaves' points are taken together on a grid
+  PCM_ASSIGN_OR_RETURN(const TileRounding rounding,
+                       RoundAcrossTiles(keeper, FindBudgetLevel(tally, stats.requested_points),
+                                        globals, flat_budget));
   TileKeeper::Points buffer;  // every pass of the grid's plan reads each tile into it
   auto for_each_grid_tile = [&](const std::function<Status(const GridTile&)>& visit) -> Status {
     for (size_t t = 0; t < n; ++t) {
@@ -526,20 +587,14 @@ Result<SimplifyStats> SimplifyTiled(SimplifyTiles& tiles, const SimplifyOptions&
         PCM_ASSIGN_OR_RETURN(const auto results, keeper.Results(t));
         PCM_ASSIGN_OR_RETURN(const MergedPoints merged,
                              GatherMerges(keeper, t, *sorted, *results, incoming[t]));
+        PCM_ASSIGN_OR_RETURN(const std::vector<uint32_t> keep, TileKeep(keeper, rounding, t));
         std::vector<int8_t> signs(results->sign.size());
         for (size_t i = 0; i < signs.size(); ++i) {
           signs[i] = static_cast<int8_t>(results->sign[i] *
                                          flips.flip[flips.first_part[t] + results->part[i]]);
         }
-        const SelectionInputs in{
-            *sorted,
-            index[t],
-            first_point[t],
-            *results,
-            merged,
-            signs,
-            std::span(keep).subspan(first_leaf[t], first_leaf[t + 1] - first_leaf[t]),
-            globals[t].density};
+        const SelectionInputs in{*sorted, index[t], first_point[t], *results,
+                                 merged,  signs,    keep,           globals[t].density};
         return SelectTilePoints(in, grid);
       },
       [&](size_t t, PointBatch&& points) -> Status {

@@ -9,6 +9,7 @@ namespace {
 
 constexpr char kSorted[] = "sorted";
 constexpr char kResults[] = "results";
+constexpr char kBudgets[] = "budgets";
 
 // Arrays of plain values as bytes: each a 64-bit count, then its elements. Plain: fixed-size
 // values without pointers (Eigen's fixed-size vectors are, though not trivially copyable by the
@@ -73,7 +74,8 @@ TileKeeper::TileKeeper(TileScratch* scratch, size_t tiles, const Cube& root)
       leaf_counts_(tiles, 0),
       point_counts_(tiles, 0),
       sorted_(tiles),
-      results_(tiles) {}
+      results_(tiles),
+      budgets_(tiles) {}
 
 TileKeeper::~TileKeeper() {
   if (scratch_ == nullptr) return;
@@ -199,14 +201,33 @@ Result<std::shared_ptr<const LeafResults>> TileKeeper::Results(size_t tile) cons
   return std::shared_ptr<const LeafResults>(std::move(results));
 }
 
+Status TileKeeper::PutBudgets(size_t tile, std::vector<LeafBudget> budgets) {
+  if (scratch_ == nullptr) {
+    budgets_[tile] = std::move(budgets);
+    return Status::Ok();
+  }
+  BlobWriter blob;
+  blob.Array(std::span<const LeafBudget>(budgets));
+  return scratch_->Write(tile, kBudgets, blob.bytes());
+}
+
+Result<std::vector<LeafBudget>> TileKeeper::Budgets(size_t tile) const {
+  if (scratch_ == nullptr) return budgets_[tile];
+  PCM_ASSIGN_OR_RETURN(const std::vector<uint8_t> bytes, scratch_->Read(tile, kBudgets, 0, ~0ull));
+  BlobReader blob(bytes, tile, kBudgets);
+  return blob.Array<LeafBudget>();
+}
+
 void TileKeeper::Drop(size_t tile) {
   if (scratch_ == nullptr) {
     sorted_[tile].reset();
     results_[tile].reset();
+    std::vector<LeafBudget>().swap(budgets_[tile]);
     return;
   }
   scratch_->Remove(tile, kSorted);
   scratch_->Remove(tile, kResults);
+  scratch_->Remove(tile, kBudgets);
 }
 
 }  // namespace pcm::simplify_internal

@@ -11,6 +11,7 @@
 #include "core/base/status.h"
 #include "core/geometry/point_batch.h"
 #include "core/octree/octree.h"
+#include "core/simplify/budget.h"
 #include "core/simplify/leaf_selection.h"
 #include "core/simplify/simplify.h"
 #include "core/simplify/tile_analysis.h"
@@ -62,6 +63,11 @@ class TileKeeper {
   Status PutResults(size_t tile, LeafResults results);
   Result<std::shared_ptr<const LeafResults>> Results(size_t tile) const;
 
+  // The budget of each of the tile's leaves (core/simplify/budget.h), replaced as merges from
+  // other tiles add to it.
+  Status PutBudgets(size_t tile, std::vector<LeafBudget> budgets);
+  Result<std::vector<LeafBudget>> Budgets(size_t tile) const;
+
   // Forgets a tile once its output is made.
   void Drop(size_t tile);
 
@@ -72,6 +78,7 @@ class TileKeeper {
   std::vector<uint64_t> point_counts_;  // per tile
   std::vector<std::shared_ptr<const SortedTile>> sorted_;    // in memory
   std::vector<std::shared_ptr<const LeafResults>> results_;  // in memory
+  std::vector<std::vector<LeafBudget>> budgets_;             // in memory
 };
 
 }  // namespace pcm::simplify_internal
