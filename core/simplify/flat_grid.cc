@@ -185,6 +185,7 @@ struct FlatGridPlan::State {
   bool all = false;
   bool none = false;
   double cells_per_side = 1;
+  double cells_per_point = 0;  // about: the points to keep over the grid points
   ExtraRule extras;
   std::unordered_map<uint64_t, SharedCell> shared;  // cells that may straddle tiles
   std::vector<uint64_t> shared_chosen;              // their chosen points, global, ascending
@@ -200,14 +201,14 @@ using State = FlatGridPlan::State;
 
 // Tallies the cells of the grid over all tiles into `sizes`. With one tile, keeps its cells (with
 // boxes) in `state`.
-Status CountCells(State& state, const Grid& grid, uint64_t expected,
-                  const GridTileVisitor& for_each_tile, CellSizes& sizes) {
+Status CountCells(State& state, const Grid& grid, const GridTileVisitor& for_each_tile,
+                  CellSizes& sizes) {
   TileCells buffer;  // the cells of one tile of many, tile after tile
   return for_each_tile([&](const GridTile& tile) {
     // One tile: its cells stay for the later steps, gathered into the last pass's buffers.
     TileCells& cells =
         !state.one_tile() ? buffer : (state.cells ? *state.cells : state.cells.emplace());
-    GatherTileCells(tile, grid, state.root, state.one_tile(), true, expected, cells);
+    GatherTileCells(tile, grid, state.root, state.one_tile(), true, state.cells_per_point, cells);
     for (size_t c = 0; c < cells.size(); ++c) {
       if (cells.inside[c]) {
         sizes.AddInside(cells.keys[c], cells.members[c]);
@@ -241,7 +242,7 @@ Result<std::pair<double, CellSizes>> SearchCellsPerSide(State& state, uint64_t c
     guess = std::clamp(guess, 1.0, kMaxCellsPerSide);
     if (!(guess > below && guess < above)) guess = 0.5 * (below + above);
     CellSizes sizes(tolerance);
-    PCM_RETURN_IF_ERROR(CountCells(state, Grid(root, guess), count, for_each_tile, sizes));
+    PCM_RETURN_IF_ERROR(CountCells(state, Grid(root, guess), for_each_tile, sizes));
     const uint64_t cells = sizes.cells();
     gathered = guess;
     if (cells <= count) {
@@ -264,13 +265,13 @@ Result<std::pair<double, CellSizes>> SearchCellsPerSide(State& state, uint64_t c
   // Tallied again: the extras are bounded by what the grid's count left (all of `count` when the
   // grid was never counted, which happens only at one cell per side).
   CellSizes sizes(count - std::min(count, below_cells));
-  PCM_RETURN_IF_ERROR(CountCells(state, Grid(root, below), count, for_each_tile, sizes));
+  PCM_RETURN_IF_ERROR(CountCells(state, Grid(root, below), for_each_tile, sizes));
   return std::pair<double, CellSizes>(below, std::move(sizes));
 }
 
 // Calls visit(cell key, members, inside) for every cell of every tile on the final grid; a cell
 // straddling tiles is visited once per tile holding some of it, with that tile's share.
-Status ForEachCell(State& state, uint64_t expected, const GridTileVisitor& for_each_tile,
+Status ForEachCell(State& state, const GridTileVisitor& for_each_tile,
                    const std::function<void(const TileCells&, size_t)>& visit) {
   if (state.one_tile()) {
     for (size_t c = 0; c < state.cells->size(); ++c) visit(*state.cells, c);
@@ -279,7 +280,7 @@ Status ForEachCell(State& state, uint64_t expected, const GridTileVisitor& for_e
   const Grid grid = state.grid();
   TileCells cells;  // reused tile after tile
   return for_each_tile([&](const GridTile& tile) {
-    GatherTileCells(tile, grid, state.root, false, true, expected, cells);
+    GatherTileCells(tile, grid, state.root, false, true, state.cells_per_point, cells);
     for (size_t c = 0; c < cells.size(); ++c) visit(cells, c);
     return Status::Ok();
   });
@@ -324,7 +325,7 @@ Status PlanExtras(State& state, uint64_t count, uint64_t cells,
     return Status::Ok();
   }
   std::vector<std::pair<uint64_t, uint32_t>> open_cells;
-  PCM_RETURN_IF_ERROR(ForEachCell(state, count, for_each_tile, [&](const TileCells& t, size_t c) {
+  PCM_RETURN_IF_ERROR(ForEachCell(state, for_each_tile, [&](const TileCells& t, size_t c) {
     if (t.inside[c] && t.members[c] > 1) open_cells.emplace_back(t.keys[c], t.members[c]);
   }));
   for (const auto& [key, cell] : state.shared) {
@@ -451,6 +452,7 @@ Result<FlatGridPlan> FlatGridPlan::Make(const Cube& root, size_t tiles, uint64_t
     state->none = true;
     return FlatGridPlan(std::move(state));
   }
+  state->cells_per_point = double(count) / double(total);
   PCM_ASSIGN_OR_RETURN(auto searched,
                        SearchCellsPerSide(*state, count, total, extent.Area(root), for_each_tile));
   state->cells_per_side = searched.first;
@@ -484,7 +486,7 @@ std::vector<uint32_t> FlatGridPlan::SelectIn(const GridTile& tile) {
     gathered = std::move(state.cells);
     state.cells.reset();
   } else {
-    gathered = GatherTileCells(tile, grid, state.root, false, true, points.total / 8);
+    gathered = GatherTileCells(tile, grid, state.root, false, true, state.cells_per_point);
   }
   const TileCells& cells = *gathered;
   const size_t count = cells.size();

@@ -53,10 +53,10 @@ size_t GatherCells(const GridPoints& points, const Grid& grid, size_t expected, 
 
 // Fills `cells` (reusing its buffers, as the cell-size search gathers pass after pass).
 void GatherTileCells(const GridTile& tile, const Grid& grid, const Cube& root, bool one_tile,
-                     bool with_boxes, size_t expected, TileCells& cells) {
+                     bool with_boxes, double cells_per_point, TileCells& cells) {
   const GridPoints points(tile.positions, tile.leaves, tile.density);
-  // A tile of many holds a share of the cells; its table grows if the guess is short.
-  if (!one_tile) expected = std::min<size_t>(expected, points.total / 4 + 1024);
+  // A table no larger than it needs stays in cache; it grows if the guess is short.
+  const auto expected = static_cast<size_t>(double(points.total) * cells_per_point * 1.1) + 1024;
   GatherCells(points, grid, expected, cells.index, with_boxes ? &cells.boxes : nullptr,
               with_boxes ? &cells.members : nullptr);
   cells.keys.resize(cells.index.size());
@@ -72,9 +72,9 @@ void GatherTileCells(const GridTile& tile, const Grid& grid, const Cube& root, b
 }
 
 TileCells GatherTileCells(const GridTile& tile, const Grid& grid, const Cube& root, bool one_tile,
-                          bool with_boxes, size_t expected) {
+                          bool with_boxes, double cells_per_point) {
   TileCells cells;
-  GatherTileCells(tile, grid, root, one_tile, with_boxes, expected, cells);
+  GatherTileCells(tile, grid, root, one_tile, with_boxes, cells_per_point, cells);
   return cells;
 }
 

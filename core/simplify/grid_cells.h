@@ -227,10 +227,11 @@ struct TileCells {
   size_t size() const { return keys.size(); }
 };
 
-// Fills `cells` (reusing its buffers, as the cell-size search gathers pass after pass).
+// Fills `cells` (reusing its buffers, as the cell-size search gathers pass after pass). About
+// `cells_per_point` cells are expected for each of the tile's grid points.
 void GatherTileCells(const GridTile& tile, const Grid& grid, const Cube& root, bool one_tile,
-                     bool with_boxes, size_t expected, TileCells& cells);
+                     bool with_boxes, double cells_per_point, TileCells& cells);
 TileCells GatherTileCells(const GridTile& tile, const Grid& grid, const Cube& root, bool one_tile,
-                          bool with_boxes, size_t expected);
+                          bool with_boxes, double cells_per_point);
 
 }  // namespace pcm::simplify_internal
