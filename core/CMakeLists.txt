@@ -30,7 +30,7 @@ pcm_library(pcm_features SOURCES features/pca.cc features/classify.cc features/p
             DEPS pcm_octree)
 pcm_library(pcm_simplify SOURCES simplify/budget.cc simplify/flat_grid.cc simplify/leaf_selection.cc
             simplify/grid_cells.cc simplify/orientation.cc simplify/tile_analysis.cc
-            simplify/tile_halo.cc
+            simplify/tile_budget.cc simplify/tile_halo.cc
             simplify/tile_keeper.cc
             simplify/simplify.cc
             DEPS pcm_features pcm_tiles TBB::tbb)

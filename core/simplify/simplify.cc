@@ -14,6 +14,7 @@
 #include "core/simplify/flat_grid.h"
 #include "core/simplify/orientation.h"
 #include "core/simplify/tile_analysis.h"
+#include "core/simplify/tile_budget.h"
 #include "core/simplify/tile_halo.h"
 #include "core/simplify/tile_keeper.h"
 #include "core/tiles/tile_flow.h"
@@ -40,14 +41,18 @@ bool IsFeature(LeafClass c) { return c == LeafClass::kCrease || c == LeafClass::
 // selection: leaves simplified as flat. Only crease and corner leaves take merged leaves.
 bool OnFlatGrid(const LeafSummary& s) { return s.merged_into == kNone && !IsFeature(s.acts_as); }
 
+using simplify_internal::BudgetsOf;
 using simplify_internal::GatherHalo;
 using simplify_internal::LeafIndexOf;
 using simplify_internal::LeafPlace;
 using simplify_internal::LeafResults;
 using simplify_internal::LeavesOnFaces;
+using simplify_internal::RoundAcrossTiles;
 using simplify_internal::SortedTile;
 using simplify_internal::TileIndex;
+using simplify_internal::TileKeep;
 using simplify_internal::TileKeeper;
+using simplify_internal::TileRounding;
 using simplify_internal::TileWithHalo;
 
 // What the global steps need of each tile's analysis; the rest waits in the keeper.
@@ -61,32 +66,6 @@ struct TileGlobals {
   std::vector<uint8_t> density;  // the flat grid's, per leaf: the budget weight, or 0
   GridExtent grid_extent;        // of the leaves with a density
 };
-
-LeafBudget BudgetOf(const LeafSummary& s, uint32_t available, const KeepCounts& keep) {
-  if (s.merged_into != kNone) return LeafBudget{0, 0, 1};
-  switch (s.acts_as) {
-    case LeafClass::kCrease:
-      return {keep.crease_minimum, available, keep.feature_weight};
-    case LeafClass::kCorner:
-      return {keep.corner_minimum, available, keep.feature_weight};
-    default:
-      return {0, available, static_cast<float>(s.flat_weight)};
-  }
-}
-
-// The budget of each leaf of a tile, with the tile's own merges; other tiles' are added later.
-std::vector<LeafBudget> BudgetsOf(std::span<const LeafSummary> summaries,
-                                  std::span<const Leaf> leaves, const KeepCounts& keep) {
-  std::vector<LeafBudget> budgets(summaries.size());
-  for (size_t i = 0; i < summaries.size(); ++i) {
-    budgets[i] = BudgetOf(summaries[i], leaves[i].count, keep);
-  }
-  for (size_t i = 0; i < summaries.size(); ++i) {  // the tile's merged leaves' points
-    const uint32_t target = summaries[i].merged_into;
-    if (target != kNone && target != kElsewhere) budgets[target].available += leaves[i].count;
-  }
-  return budgets;
-}
 
 TileGlobals GlobalsOf(TileAnalysis& analysis, const SortedTile& sorted,
                       std::span<const LeafBudget> budgets) {
@@ -184,63 +163,6 @@ Result<std::vector<std::vector<IncomingMerge>>> SendMerges(TileKeeper& keeper,
     PCM_RETURN_IF_ERROR(keeper.PutBudgets(t, std::move(budgets)));
   }
   return incoming;
-}
-
-// Where the budget's rounding stands at each tile's first leaf, and the points each tile's leaves
-// take of those the rounding left short: what makes a tile's share of the budget (TileKeep).
-struct TileRounding {
-  BudgetLevel level;
-  std::vector<RoundingCarry> carry_at;
-  std::vector<uint64_t> top_up;
-};
-
-Result<std::vector<uint32_t>> TileKeep(const TileKeeper& keeper, const TileRounding& rounding,
-                                       size_t t) {
-  PCM_ASSIGN_OR_RETURN(const std::vector<LeafBudget> budgets, keeper.Budgets(t));
-  RoundingCarry carry = rounding.carry_at[t];
-  std::vector<uint32_t> keep = RoundShares(budgets, rounding.level, carry);
-  TopUp(budgets, keep, rounding.top_up[t]);
-  return keep;
-}
-
-uint64_t GridShare(std::span<const uint32_t> keep, std::span<const uint8_t> density) {
-  uint64_t sum = 0;
-  for (size_t i = 0; i < keep.size(); ++i) sum += density[i] ? keep[i] : 0;
-  return sum;
-}
-
-// The budget over all leaves, tile after tile in leaf order, as one run would round it; and the
-// flat grid's share of it (the points of the leaves on the grid).
-Result<TileRounding> RoundAcrossTiles(const TileKeeper& keeper, const BudgetLevel& level,
-                                      const std::vector<TileGlobals>& globals,
-                                      uint64_t& flat_budget) {
-  const size_t n = globals.size();
-  TileRounding out;
-  out.level = level;
-  out.carry_at.resize(n);
-  out.top_up.assign(n, 0);
-  std::vector<uint64_t> room(n);
-  RoundingCarry carry;
-  flat_budget = 0;
-  for (size_t t = 0; t < n; ++t) {
-    PCM_ASSIGN_OR_RETURN(const std::vector<LeafBudget> budgets, keeper.Budgets(t));
-    out.carry_at[t] = carry;
-    const std::vector<uint32_t> keep = RoundShares(budgets, level, carry);
-    room[t] = LeavesWithRoom(budgets, keep);
-    flat_budget += GridShare(keep, globals[t].density);
-  }
-  uint64_t short_by = level.target - std::min(level.target, carry.kept);
-  for (size_t t = 0; t < n && short_by > 0; ++t) {
-    out.top_up[t] = std::min(room[t], short_by);
-    short_by -= out.top_up[t];
-    // The grid's share of the points given.
-    RoundingCarry at = out.carry_at[t];
-    PCM_ASSIGN_OR_RETURN(const std::vector<LeafBudget> budgets, keeper.Budgets(t));
-    const uint64_t before = GridShare(RoundShares(budgets, level, at), globals[t].density);
-    PCM_ASSIGN_OR_RETURN(const std::vector<uint32_t> keep, TileKeep(keeper, out, t));
-    flat_budget += GridShare(keep, globals[t].density) - before;
-  }
-  return out;
 }
 
 // The special leaves merged into each leaf of one tile, as compressed rows in leaf order with
@@ -561,9 +483,11 @@ Result<SimplifyStats> SimplifyTiled(SimplifyTiles& tiles, const SimplifyOptions&
   }
   PCM_ASSIGN_OR_RETURN(const auto incoming, SendMerges(keeper, index, globals, tally));
   uint64_t flat_budget = 0;  // flat leaves' points are taken together on a grid
+  std::vector<std::span<const uint8_t>> density(n);
+  for (size_t t = 0; t < n; ++t) density[t] = globals[t].density;
   PCM_ASSIGN_OR_RETURN(const TileRounding rounding,
                        RoundAcrossTiles(keeper, FindBudgetLevel(tally, stats.requested_points),
-                                        globals, flat_budget));
+                                        density, flat_budget));
   TileKeeper::Points buffer;  // every pass of the grid's plan reads each tile into it
   auto for_each_grid_tile = [&](const std::function<Status(const GridTile&)>& visit) -> Status {
     for (size_t t = 0; t < n; ++t) {
