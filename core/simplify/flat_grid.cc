@@ -12,6 +12,8 @@
 #include <unordered_map>
 #include <utility>
 
+#include <tbb/enumerable_thread_specific.h>
+
 #include "core/base/prefault.h"
 #include "core/simplify/grid_cells.h"
 
@@ -20,6 +22,7 @@ namespace {
 
 using simplify_internal::CellBox;
 using simplify_internal::CellIndex;
+using simplify_internal::GatherOn;
 using simplify_internal::GatherTileCells;
 using simplify_internal::Grid;
 using simplify_internal::GridPoints;
@@ -200,15 +203,10 @@ namespace {
 using State = FlatGridPlan::State;
 
 // Tallies the cells of the grid over all tiles into `sizes`. With one tile, keeps its cells (with
-// boxes) in `state`.
+// boxes) in `state`; tiles of many are gathered concurrently, each on one thread.
 Status CountCells(State& state, const Grid& grid, const GridTileVisitor& for_each_tile,
                   CellSizes& sizes) {
-  TileCells buffer;  // the cells of one tile of many, tile after tile
-  return for_each_tile([&](const GridTile& tile) {
-    // One tile: its cells stay for the later steps, gathered into the last pass's buffers.
-    TileCells& cells =
-        !state.one_tile() ? buffer : (state.cells ? *state.cells : state.cells.emplace());
-    GatherTileCells(tile, grid, state.root, state.one_tile(), true, state.cells_per_point, cells);
+  auto tally = [&](const TileCells& cells) {
     for (size_t c = 0; c < cells.size(); ++c) {
       if (cells.inside[c]) {
         sizes.AddInside(cells.keys[c], cells.members[c]);
@@ -216,6 +214,25 @@ Status CountCells(State& state, const Grid& grid, const GridTileVisitor& for_eac
         sizes.AddShared(cells.keys[c], cells.boxes[c], cells.members[c]);
       }
     }
+  };
+  if (state.one_tile()) {
+    return for_each_tile(TileOrder::kInOrder, [&](const GridTile& tile) {
+      TileCells& cells = state.cells ? *state.cells : state.cells.emplace();
+      GatherTileCells(tile, grid, state.root, true, GatherOn::kAllThreads, state.cells_per_point,
+                      cells);
+      tally(cells);
+      return Status::Ok();
+    });
+  }
+  // The tally does not depend on the order tiles come in (FullestCells, CellBox::Extend).
+  tbb::enumerable_thread_specific<TileCells> buffers;  // a tile's cells, tile after tile
+  std::mutex tallying;
+  return for_each_tile(TileOrder::kConcurrent, [&](const GridTile& tile) {
+    TileCells& cells = buffers.local();
+    GatherTileCells(tile, grid, state.root, false, GatherOn::kThisThread, state.cells_per_point,
+                    cells);
+    const std::lock_guard<std::mutex> lock(tallying);
+    tally(cells);
     return Status::Ok();
   });
 }
@@ -279,8 +296,9 @@ Status ForEachCell(State& state, const GridTileVisitor& for_each_tile,
   }
   const Grid grid = state.grid();
   TileCells cells;  // reused tile after tile
-  return for_each_tile([&](const GridTile& tile) {
-    GatherTileCells(tile, grid, state.root, false, true, state.cells_per_point, cells);
+  return for_each_tile(TileOrder::kInOrder, [&](const GridTile& tile) {
+    GatherTileCells(tile, grid, state.root, false, GatherOn::kAllThreads, state.cells_per_point,
+                    cells);
     for (size_t c = 0; c < cells.size(); ++c) visit(cells, c);
     return Status::Ok();
   });
@@ -352,7 +370,7 @@ Status ChooseInSharedCells(State& state, const GridTileVisitor& for_each_tile) {
   // leaves lying three such cells or more inside their tile are skipped.
   const double margin = 3 * state.root.side / state.cells_per_side;
   std::vector<uint8_t> near_faces;  // the tile's density, zero for the leaves skipped
-  PCM_RETURN_IF_ERROR(for_each_tile([&](const GridTile& tile) {
+  PCM_RETURN_IF_ERROR(for_each_tile(TileOrder::kInOrder, [&](const GridTile& tile) {
     const Vec3d tile_min = state.root.NodeMin(tile.key);
     const double tile_side = state.root.CellSide(tile.key.level());
     near_faces.assign(tile.density.begin(), tile.density.end());
@@ -486,7 +504,8 @@ std::vector<uint32_t> FlatGridPlan::SelectIn(const GridTile& tile) {
     gathered = std::move(state.cells);
     state.cells.reset();
   } else {
-    gathered = GatherTileCells(tile, grid, state.root, false, true, state.cells_per_point);
+    gathered = GatherTileCells(tile, grid, state.root, false, GatherOn::kAllThreads,
+                               state.cells_per_point);
   }
   const TileCells& cells = *gathered;
   const size_t count = cells.size();

@@ -49,9 +49,15 @@ class GridExtent {
   std::array<uint64_t, kMaxOctreeDepth + 1> density_by_level_{};
 };
 
-// Calls visit on every tile in Morton order and returns the first error, of loading a tile or of
-// visit. The plan visits the tiles a few times (about one pass per step of its cell-size search).
-using GridTileVisitor = std::function<Status(const std::function<Status(const GridTile&)>& visit)>;
+// How a visitor calls visit: tile after tile in Morton order, or on several tiles at once on
+// different threads (visit must then be thread-safe).
+enum class TileOrder { kInOrder, kConcurrent };
+
+// Calls visit on every tile, as `order` says, and returns the first error, of loading a tile or
+// of visit. The plan visits the tiles a few times (about one pass per step of its cell-size
+// search).
+using GridTileVisitor =
+    std::function<Status(TileOrder order, const std::function<Status(const GridTile&)>& visit)>;
 
 class FlatGridPlan {
  public:

@@ -210,14 +210,18 @@ struct GridPoints {
   }
 };
 
-// The occupied cells: their index and, when `boxes` is given, their points' boxes and counts.
-// Chunks are gathered in parallel into local tables, each merged into `index` as it finishes,
-// so cell numbers depend on scheduling; nothing chosen from them does.
-size_t GatherCells(const GridPoints& points, const Grid& grid, size_t expected, CellIndex& index,
-                   std::vector<CellBox>* boxes, std::vector<uint32_t>* members);
+// Where a gathering runs: over the chunks of the points on all threads, or on the calling thread
+// alone (when tiles are gathered concurrently).
+enum class GatherOn { kAllThreads, kThisThread };
 
-// A tile's cells on one grid: their index, each cell's key and, when gathered with boxes, its
-// points' box and count; and whether each lies inside the tile (Grid::Inside) or may straddle it.
+// The occupied cells: their index, their points' boxes and counts. On all threads, chunks are
+// gathered into local tables, each merged into `index` as it finishes, so cell numbers depend on
+// scheduling; nothing chosen from them does.
+size_t GatherCells(const GridPoints& points, const Grid& grid, size_t expected, GatherOn on,
+                   CellIndex& index, std::vector<CellBox>& boxes, std::vector<uint32_t>& members);
+
+// A tile's cells on one grid: their index, each cell's key, its points' box and count; and whether
+// each lies inside the tile (Grid::Inside) or may straddle it.
 struct TileCells {
   CellIndex index;
   std::vector<CellBox> boxes;
@@ -230,8 +234,8 @@ struct TileCells {
 // Fills `cells` (reusing its buffers, as the cell-size search gathers pass after pass). About
 // `cells_per_point` cells are expected for each of the tile's grid points.
 void GatherTileCells(const GridTile& tile, const Grid& grid, const Cube& root, bool one_tile,
-                     bool with_boxes, double cells_per_point, TileCells& cells);
+                     GatherOn on, double cells_per_point, TileCells& cells);
 TileCells GatherTileCells(const GridTile& tile, const Grid& grid, const Cube& root, bool one_tile,
-                          bool with_boxes, double cells_per_point);
+                          GatherOn on, double cells_per_point);
 
 }  // namespace pcm::simplify_internal

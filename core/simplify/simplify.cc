@@ -8,6 +8,7 @@
 #include <limits>
 #include <vector>
 
+#include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 
 #include "core/simplify/budget.h"
@@ -488,13 +489,20 @@ Result<SimplifyStats> SimplifyTiled(SimplifyTiles& tiles, const SimplifyOptions&
   PCM_ASSIGN_OR_RETURN(const TileRounding rounding,
                        RoundAcrossTiles(keeper, FindBudgetLevel(tally, stats.requested_points),
                                         density, flat_budget));
-  TileKeeper::Points buffer;  // every pass of the grid's plan reads each tile into it
-  auto for_each_grid_tile = [&](const std::function<Status(const GridTile&)>& visit) -> Status {
-    for (size_t t = 0; t < n; ++t) {
+  // Every pass of the grid's plan reads each tile into a buffer of the thread that visits it.
+  tbb::enumerable_thread_specific<TileKeeper::Points> buffers;
+  auto for_each_grid_tile = [&](TileOrder order,
+                                const std::function<Status(const GridTile&)>& visit) -> Status {
+    auto visit_tile = [&](size_t t) -> Status {
+      TileKeeper::Points& buffer = buffers.local();
       PCM_RETURN_IF_ERROR(keeper.LoadPoints(t, buffer));
-      PCM_RETURN_IF_ERROR(visit(GridTile{buffer.Positions(), buffer.Leaves(), globals[t].density,
-                                         index[t], first_point[t]}));
+      return visit(GridTile{buffer.Positions(), buffer.Leaves(), globals[t].density, index[t],
+                            first_point[t]});
+    };
+    if (order == TileOrder::kConcurrent) {
+      return ForEachTile(n, run.max_in_flight, context, "simplify", visit_tile);
     }
+    for (size_t t = 0; t < n; ++t) PCM_RETURN_IF_ERROR(visit_tile(t));
     return Status::Ok();
   };
   PCM_ASSIGN_OR_RETURN(FlatGridPlan grid,

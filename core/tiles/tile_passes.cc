@@ -11,21 +11,25 @@
 
 namespace pcm {
 
-Status ForEachTile(size_t tiles, size_t in_flight, const JobContext& context, Phase phase,
-                   const char* what, const std::function<Status(size_t tile)>& body) {
+namespace {
+
+// Reports `phase` unless it is null.
+Status RunTiles(size_t tiles, size_t in_flight, const JobContext& context, const Phase* phase,
+                const char* what, const std::function<Status(size_t tile)>& body) {
   std::vector<Status> statuses(tiles);
   std::atomic<size_t> next{0};
   std::atomic<bool> failed{false};
   std::mutex report;
   size_t done = 0;
-  context.Report(phase, 0, tiles);
+  if (phase) context.Report(*phase, 0, tiles);
   auto worker = [&] {
     for (size_t t; (t = next.fetch_add(1)) < tiles;) {
       if (failed.load() || context.IsCancelled()) return;
       tbb::this_task_arena::isolate([&] { statuses[t] = body(t); });
       if (!statuses[t].ok()) failed.store(true);
+      if (!phase) continue;
       const std::lock_guard<std::mutex> lock(report);
-      context.Report(phase, ++done, tiles);
+      context.Report(*phase, ++done, tiles);
     }
   };
   tbb::task_group group;
@@ -36,6 +40,18 @@ Status ForEachTile(size_t tiles, size_t in_flight, const JobContext& context, Ph
   }
   if (context.IsCancelled()) return CancelledError(std::string(what) + " cancelled");
   return Status::Ok();
+}
+
+}  // namespace
+
+Status ForEachTile(size_t tiles, size_t in_flight, const JobContext& context, Phase phase,
+                   const char* what, const std::function<Status(size_t tile)>& body) {
+  return RunTiles(tiles, in_flight, context, &phase, what, body);
+}
+
+Status ForEachTile(size_t tiles, size_t in_flight, const JobContext& context, const char* what,
+                   const std::function<Status(size_t tile)>& body) {
+  return RunTiles(tiles, in_flight, context, nullptr, what, body);
 }
 
 }  // namespace pcm

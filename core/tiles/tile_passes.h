@@ -16,5 +16,8 @@ namespace pcm {
 // Runs on the calling thread's task arena.
 Status ForEachTile(size_t tiles, size_t in_flight, const JobContext& context, Phase phase,
                    const char* what, const std::function<Status(size_t tile)>& body);
+// The same, reporting nothing: for a pass inside a phase that reports its own progress.
+Status ForEachTile(size_t tiles, size_t in_flight, const JobContext& context, const char* what,
+                   const std::function<Status(size_t tile)>& body);
 
 }  // namespace pcm
