@@ -1,7 +1,10 @@
 #include "core/tiles/tile_files.h"
 
 #include <algorithm>
+#include <cassert>
 #include <string>
+
+#include <tbb/parallel_for.h>
 
 #include "core/tiles/tile_records.h"
 
@@ -37,6 +40,47 @@ Status TileFiles::Add(size_t tile, const PointBatch& chunk, size_t i) {
   tiles_internal::EncodeRecord(chunk, i, attributes_, buffer.data() + at);
   ++counts_[tile];
   if (buffer.size() >= buffer_records_ * record_bytes_) return FlushTile(tile);
+  return Status::Ok();
+}
+
+Status TileFiles::AddChunk(const PointBatch& chunk, std::span<const int64_t> tile_of) {
+  if (!error_.ok()) return error_;
+  const size_t n = chunk.size();
+  const size_t tiles = buffers_.size();
+  // Blocks of the chunk are encoded in parallel, each point at its place in its tile's order:
+  // per block and tile, the count, then where the block's records of the tile start.
+  constexpr size_t kBlock = 8192;
+  const size_t blocks = (n + kBlock - 1) / kBlock;
+  std::vector<uint64_t> start(blocks * tiles, 0);
+  tbb::parallel_for(size_t{0}, blocks, [&](size_t b) {
+    for (size_t i = b * kBlock; i < std::min(n, (b + 1) * kBlock); ++i) {
+      assert(tile_of[i] >= 0 && size_t(tile_of[i]) < tiles);
+      ++start[b * tiles + size_t(tile_of[i])];
+    }
+  });
+  for (size_t t = 0; t < tiles; ++t) {
+    std::vector<uint8_t>& buffer = buffers_[t];
+    uint64_t at = buffer.size();
+    for (size_t b = 0; b < blocks; ++b) {
+      const uint64_t count = start[b * tiles + t];
+      start[b * tiles + t] = at;
+      at += count * record_bytes_;
+    }
+    counts_[t] += (at - buffer.size()) / record_bytes_;
+    if (buffer.capacity() == 0) buffer.reserve(buffer_records_ * record_bytes_);
+    buffer.resize(at);
+  }
+  tbb::parallel_for(size_t{0}, blocks, [&](size_t b) {
+    uint64_t* at = start.data() + b * tiles;
+    for (size_t i = b * kBlock; i < std::min(n, (b + 1) * kBlock); ++i) {
+      const auto t = size_t(tile_of[i]);
+      tiles_internal::EncodeRecord(chunk, i, attributes_, buffers_[t].data() + at[t]);
+      at[t] += record_bytes_;
+    }
+  });
+  for (size_t t = 0; t < tiles; ++t) {
+    if (buffers_[t].size() >= buffer_records_ * record_bytes_) PCM_RETURN_IF_ERROR(FlushTile(t));
+  }
   return Status::Ok();
 }
 

@@ -256,7 +256,8 @@ class TileSetBuilder {
     PCM_RETURN_IF_ERROR(ForEachChunk(
         runs, Phase::kDistribute, "distributing its input",
         [&](const SpillFile& run, const PointBatch& chunk, uint64_t first) {
-          // Each point's tile, found in parallel; then the points appended in order.
+          // Each point's tile, found in parallel; then the points appended in order, encoded in
+          // parallel.
           tile_of.resize(chunk.size());
           tbb::parallel_for(tbb::blocked_range<size_t>(0, chunk.size(), kParallelGrain),
                             [&](const tbb::blocked_range<size_t>& r) {
@@ -266,13 +267,12 @@ class TileSetBuilder {
                               }
                             });
           for (size_t i = 0; i < chunk.size(); ++i) {
-            const int64_t tile = tile_of[i];
-            if (tile < 0) {
+            if (tile_of[i] < 0) {
               return InternalError(run.path().string() + ": point " + std::to_string(first + i) +
                                    " lies in no tile of the plan");
             }
-            PCM_RETURN_IF_ERROR(files.Add(static_cast<size_t>(tile), chunk, i));
           }
+          PCM_RETURN_IF_ERROR(files.AddChunk(chunk, tile_of));
           return Status::Ok();
         }));
     return files.Flush();

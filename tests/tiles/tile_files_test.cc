@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <sys/mount.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
@@ -72,6 +73,39 @@ TEST(TileFilesTest, EveryPointComesBackInItsTileInOrder) {
     EXPECT_EQ(files.peak_bytes_on_disk(), d.cloud.size() * 24);
   }
   EXPECT_EQ(dir.EntryCount(), 0u) << "tile files left behind";
+}
+
+TEST(TileFilesTest, ChunksGoToTheirTilesAsPointsOneByOneDo) {
+  const Distributed d = PlanFandisk(60'000, 1'500);
+  ScratchDir by_point, by_chunk;
+  auto storage = LocalTileStorage();
+  const size_t tiles = d.plan.tiles.size();
+  TileFiles one(*storage, by_point.path(), tiles, d.cloud.attributes(), 4096);
+  TileFiles chunked(*storage, by_chunk.path(), tiles, d.cloud.attributes(), 4096);
+  std::vector<int64_t> tile_of(d.cloud.size());
+  for (size_t i = 0; i < d.cloud.size(); ++i) {
+    tile_of[i] = d.plan.TileOf(d.root, d.cloud.positions()[i]);
+    ASSERT_GE(tile_of[i], 0);
+    ASSERT_TRUE(one.Add(size_t(tile_of[i]), d.cloud, i).ok());
+  }
+  // Chunks of odd sizes, one of them larger than a block of the parallel encoding.
+  for (size_t begin = 0, size = 1; begin < d.cloud.size(); begin += size, size = size * 7 + 3) {
+    const size_t end = std::min(d.cloud.size(), begin + size);
+    PointBatch chunk(d.cloud.attributes());
+    for (size_t i = begin; i < end; ++i) chunk.AppendFrom(d.cloud, i);
+    ASSERT_TRUE(chunked.AddChunk(chunk, std::span(tile_of).subspan(begin, end - begin)).ok());
+  }
+  ASSERT_TRUE(one.Flush().ok());
+  ASSERT_TRUE(chunked.Flush().ok());
+  EXPECT_EQ(chunked.bytes_on_disk(), one.bytes_on_disk());
+  for (size_t t = 0; t < tiles; ++t) {
+    ASSERT_EQ(chunked.points(t), one.points(t));
+    const Result<PointBatch> a = one.Read(t);
+    const Result<PointBatch> b = chunked.Read(t);
+    ASSERT_TRUE(a.ok() && b.ok());
+    ASSERT_TRUE(std::equal(a->positions().begin(), a->positions().end(), b->positions().begin()));
+    ASSERT_TRUE(std::equal(a->normals().begin(), a->normals().end(), b->normals().begin()));
+  }
 }
 
 TEST(TileFilesTest, FullDiskIsResourceExhaustedAndLeavesNothing) {
