@@ -507,6 +507,7 @@ Result<SimplifyStats> SimplifyTiled(SimplifyTiles& tiles, const SimplifyOptions&
   };
   PCM_ASSIGN_OR_RETURN(FlatGridPlan grid,
                        FlatGridPlan::Make(root, n, flat_budget, grid_extent, for_each_grid_tile));
+  buffers.clear();  // before the tiles of pass 3 take the memory
 
   // Pass 3: each tile's points, emitted in tile order as soon as they are made.
   TileFlowOptions flow;

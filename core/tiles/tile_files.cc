@@ -67,7 +67,9 @@ Status TileFiles::AddChunk(const PointBatch& chunk, std::span<const int64_t> til
       at += count * record_bytes_;
     }
     counts_[t] += (at - buffer.size()) / record_bytes_;
-    if (buffer.capacity() == 0) buffer.reserve(buffer_records_ * record_bytes_);
+    // Exactly: a doubling vector would hold up to twice the buffers' bytes.
+    if (buffer.capacity() < at)
+      buffer.reserve(std::max<size_t>(at, buffer_records_ * record_bytes_));
     buffer.resize(at);
   }
   tbb::parallel_for(size_t{0}, blocks, [&](size_t b) {
