@@ -80,8 +80,12 @@ Status TileFiles::AddChunk(const PointBatch& chunk, std::span<const int64_t> til
       at[t] += record_bytes_;
     }
   });
+  const size_t threshold = buffer_records_ * record_bytes_;
   for (size_t t = 0; t < tiles; ++t) {
-    if (buffers_[t].size() >= buffer_records_ * record_bytes_) PCM_RETURN_IF_ERROR(FlushTile(t));
+    if (buffers_[t].size() < threshold) continue;
+    PCM_RETURN_IF_ERROR(FlushTile(t));
+    // A chunk's share beyond the buffer is not kept: the buffers stay within their bytes.
+    if (buffers_[t].capacity() > threshold) std::vector<uint8_t>().swap(buffers_[t]);
   }
   return Status::Ok();
 }
