@@ -30,7 +30,7 @@ class SpillSource final : public PointSource {
     if (run_ == runs_.size()) return chunk;
     const SpillFile& run = *runs_[run_];
     const size_t n = static_cast<size_t>(std::min<uint64_t>(chunk_points_, run.points() - next_));
-    PCM_RETURN_IF_ERROR(run.ReadBack(next_, n, chunk));
+    PCM_RETURN_IF_ERROR(run.ReadBack(next_, n, chunk, staging_));
     next_ += n;
     return chunk;
   }
@@ -41,6 +41,7 @@ class SpillSource final : public PointSource {
   size_t chunk_points_;
   size_t run_ = 0;
   uint64_t next_ = 0;
+  std::vector<uint8_t> staging_;
 };
 
 }  // namespace
@@ -75,18 +76,23 @@ Status SpillFile::Finish() {
   return Status::Ok();
 }
 
-Status SpillFile::ReadBack(uint64_t first, size_t n, PointBatch& points) const {
+Status SpillFile::ReadBack(uint64_t first, size_t n, PointBatch& points,
+                           std::vector<uint8_t>& staging) const {
   const uint64_t offset = first * record_bytes_;
-  PCM_ASSIGN_OR_RETURN(std::vector<uint8_t> bytes,
-                       storage_.ReadRange(path_, offset, n * record_bytes_));
-  if (bytes.size() != n * record_bytes_) {
-    return DataLossError(path_.string() + ": " + std::to_string(bytes.size()) +
-                         " bytes from byte " + std::to_string(offset) + ", expected " +
-                         std::to_string(n * record_bytes_) + " (points " + std::to_string(first) +
-                         " to " + std::to_string(first + n) + " of " + std::to_string(points_) +
-                         ")");
+  std::span<uint8_t> into;
+  const bool positions_only = !attributes_.normals && !attributes_.features;
+  if (positions_only) {  // a record is a position as it lies in memory
+    points.Clear();
+    points.Resize(n);
+    const std::span<Vec3f> positions = points.positions();
+    into = {reinterpret_cast<uint8_t*>(positions.data()), positions.size_bytes()};
+  } else {
+    staging.resize(n * record_bytes_);
+    into = staging;
   }
-  tiles_internal::DecodeRecords(bytes, attributes_, points);
+  // A short read is DATA_LOSS naming the file, the bytes expected and where.
+  PCM_RETURN_IF_ERROR(storage_.ReadInto(path_, offset, into));
+  if (!positions_only) tiles_internal::DecodeRecords(staging, attributes_, points);
   return Status::Ok();
 }
 

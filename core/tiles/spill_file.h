@@ -36,8 +36,11 @@ class SpillFile {
   Status Finish();
 
   // Replaces `points` with points [first, first + n) of the run: DATA_LOSS naming the file when
-  // it holds fewer. REQUIRES: Finish(), `points` carries the attributes.
-  Status ReadBack(uint64_t first, size_t n, PointBatch& points) const;
+  // it holds fewer. Positions alone are read straight into `points`; records with normals or
+  // features go through `staging`, a buffer the caller keeps from call to call. REQUIRES:
+  // Finish(), `points` carries the attributes.
+  Status ReadBack(uint64_t first, size_t n, PointBatch& points,
+                  std::vector<uint8_t>& staging) const;
 
   void Remove();
 

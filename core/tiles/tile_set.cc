@@ -208,6 +208,7 @@ class TileSetBuilder {
     for (const SpillFile* run : runs) total += run->points();
     Throttle progress(context_, phase, total);
     PointBatch chunk(set_.attributes_);
+    std::vector<uint8_t> staging;
     uint64_t before = 0;  // points of the runs before this one
     for (const SpillFile* run : runs) {
       for (uint64_t first = 0; first < run->points(); first += chunk.size()) {
@@ -216,7 +217,7 @@ class TileSetBuilder {
         }
         const size_t n =
             static_cast<size_t>(std::min<uint64_t>(options_.chunk_points, run->points() - first));
-        PCM_RETURN_IF_ERROR(run->ReadBack(first, n, chunk));
+        PCM_RETURN_IF_ERROR(run->ReadBack(first, n, chunk, staging));
         PCM_RETURN_IF_ERROR(visit(*run, chunk, before + first));
         progress.Update(before + first + n);
       }
