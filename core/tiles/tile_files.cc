@@ -31,19 +31,7 @@ std::filesystem::path TileFiles::PathOf(size_t tile) const {
   return dir_ / ("tile-" + std::to_string(tile) + ".pts");
 }
 
-Status TileFiles::Add(size_t tile, const PointBatch& chunk, size_t i) {
-  if (!error_.ok()) return error_;
-  std::vector<uint8_t>& buffer = buffers_[tile];
-  if (buffer.empty()) buffer.reserve(buffer_records_ * record_bytes_);
-  const size_t at = buffer.size();
-  buffer.resize(at + record_bytes_);
-  tiles_internal::EncodeRecord(chunk, i, attributes_, buffer.data() + at);
-  ++counts_[tile];
-  if (buffer.size() >= buffer_records_ * record_bytes_) return FlushTile(tile);
-  return Status::Ok();
-}
-
-Status TileFiles::AddChunk(const PointBatch& chunk, std::span<const int64_t> tile_of) {
+Status TileFiles::Add(const PointBatch& chunk, std::span<const int64_t> tile_of) {
   if (!error_.ok()) return error_;
   const size_t n = chunk.size();
   const size_t tiles = buffers_.size();

@@ -31,12 +31,10 @@ class TileFiles {
   size_t tiles() const { return buffers_.size(); }
   const Attributes& attributes() const { return attributes_; }
 
-  // Appends point i of `chunk` (which carries attributes()) to tile `tile`. After an error
-  // (RESOURCE_EXHAUSTED on a full disk, naming the file), every call returns it.
-  Status Add(size_t tile, const PointBatch& chunk, size_t i);
-  // The same for every point of `chunk`, point i to tile tile_of[i], in order, encoded on all
-  // threads. REQUIRES: every tile_of[i] is a tile.
-  Status AddChunk(const PointBatch& chunk, std::span<const int64_t> tile_of);
+  // Appends every point of `chunk` (which carries attributes()), point i to tile tile_of[i], each
+  // tile's in order; encoded on all threads. After an error (RESOURCE_EXHAUSTED on a full disk,
+  // naming the file), every call returns it. REQUIRES: every tile_of[i] is a tile.
+  Status Add(const PointBatch& chunk, std::span<const int64_t> tile_of);
   // Writes what the buffers hold. Then tiles can be read.
   Status Flush();
   // The points of one tile, in the order they were added. REQUIRES: Flush() since the last Add.

@@ -273,7 +273,7 @@ class TileSetBuilder {
                                    " lies in no tile of the plan");
             }
           }
-          PCM_RETURN_IF_ERROR(files.AddChunk(chunk, tile_of));
+          PCM_RETURN_IF_ERROR(files.Add(chunk, tile_of));
           return Status::Ok();
         }));
     return files.Flush();

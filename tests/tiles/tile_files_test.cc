@@ -37,25 +37,50 @@ Distributed PlanFandisk(size_t points, uint64_t budget) {
   return d;
 }
 
+// Each point's tile in the plan.
+std::vector<int64_t> TilesOf(const Distributed& d) {
+  std::vector<int64_t> tile_of(d.cloud.size());
+  for (size_t i = 0; i < d.cloud.size(); ++i) {
+    tile_of[i] = d.plan.TileOf(d.root, d.cloud.positions()[i]);
+  }
+  return tile_of;
+}
+
+// Adds the cloud in chunks, the first of `first` points, each next one `growth` times larger plus
+// 3 (odd sizes, some larger than a block of the parallel encoding); stops at the first error.
+Status AddInChunks(TileFiles& files, const Distributed& d, const std::vector<int64_t>& tile_of,
+                   size_t first, size_t growth) {
+  for (size_t begin = 0, size = first; begin < d.cloud.size();
+       begin += size, size = size * growth + 3) {
+    const size_t end = std::min(d.cloud.size(), begin + size);
+    PointBatch chunk(d.cloud.attributes());
+    for (size_t i = begin; i < end; ++i) chunk.AppendFrom(d.cloud, i);
+    PCM_RETURN_IF_ERROR(files.Add(chunk, std::span(tile_of).subspan(begin, end - begin)));
+  }
+  return Status::Ok();
+}
+
 TEST(TileFilesTest, EveryPointComesBackInItsTileInOrder) {
   const Distributed d = PlanFandisk(100'000, 1'500);
   ASSERT_GT(d.plan.tiles.size(), 50u);
+  const std::vector<int64_t> tile_of = TilesOf(d);
+  std::vector<std::vector<size_t>> expected(d.plan.tiles.size());
+  for (size_t i = 0; i < d.cloud.size(); ++i) {
+    ASSERT_GE(tile_of[i], 0);
+    expected[tile_of[i]].push_back(i);
+  }
   ScratchDir dir;
   auto storage = LocalTileStorage();
-  {
+  for (const size_t growth : {1, 2, 7}) {  // chunks of 1 + 3k points, then growing ones
+    SCOPED_TRACE("chunks growing " + std::to_string(growth) + " times");
     TileFiles files(*storage, dir.path(), d.plan.tiles.size(), d.cloud.attributes(), 4096);
-    std::vector<std::vector<size_t>> expected(d.plan.tiles.size());
-    for (size_t i = 0; i < d.cloud.size(); ++i) {
-      const int64_t t = d.plan.TileOf(d.root, d.cloud.positions()[i]);
-      ASSERT_GE(t, 0);
-      expected[t].push_back(i);
-      ASSERT_TRUE(files.Add(t, d.cloud, i).ok());
-    }
+    ASSERT_TRUE(AddInChunks(files, d, tile_of, 1, growth).ok());
     // Before Flush, a tile with a partly filled buffer cannot be read.
-    size_t partial = 0;
-    while (partial < files.tiles() && files.points(partial) % (4096 / 24) == 0) ++partial;
-    ASSERT_LT(partial, files.tiles());
-    EXPECT_EQ(files.Read(partial).status().code(), StatusCode::kFailedPrecondition);
+    size_t unreadable = 0;
+    for (size_t t = 0; t < files.tiles(); ++t) {
+      unreadable += files.Read(t).status().code() == StatusCode::kFailedPrecondition;
+    }
+    EXPECT_GT(unreadable, 0u);
     ASSERT_TRUE(files.Flush().ok());
     EXPECT_EQ(files.bytes_on_disk(), d.cloud.size() * 24);
     for (size_t t = 0; t < d.plan.tiles.size(); ++t) {
@@ -75,39 +100,6 @@ TEST(TileFilesTest, EveryPointComesBackInItsTileInOrder) {
   EXPECT_EQ(dir.EntryCount(), 0u) << "tile files left behind";
 }
 
-TEST(TileFilesTest, ChunksGoToTheirTilesAsPointsOneByOneDo) {
-  const Distributed d = PlanFandisk(60'000, 1'500);
-  ScratchDir by_point, by_chunk;
-  auto storage = LocalTileStorage();
-  const size_t tiles = d.plan.tiles.size();
-  TileFiles one(*storage, by_point.path(), tiles, d.cloud.attributes(), 4096);
-  TileFiles chunked(*storage, by_chunk.path(), tiles, d.cloud.attributes(), 4096);
-  std::vector<int64_t> tile_of(d.cloud.size());
-  for (size_t i = 0; i < d.cloud.size(); ++i) {
-    tile_of[i] = d.plan.TileOf(d.root, d.cloud.positions()[i]);
-    ASSERT_GE(tile_of[i], 0);
-    ASSERT_TRUE(one.Add(size_t(tile_of[i]), d.cloud, i).ok());
-  }
-  // Chunks of odd sizes, one of them larger than a block of the parallel encoding.
-  for (size_t begin = 0, size = 1; begin < d.cloud.size(); begin += size, size = size * 7 + 3) {
-    const size_t end = std::min(d.cloud.size(), begin + size);
-    PointBatch chunk(d.cloud.attributes());
-    for (size_t i = begin; i < end; ++i) chunk.AppendFrom(d.cloud, i);
-    ASSERT_TRUE(chunked.AddChunk(chunk, std::span(tile_of).subspan(begin, end - begin)).ok());
-  }
-  ASSERT_TRUE(one.Flush().ok());
-  ASSERT_TRUE(chunked.Flush().ok());
-  EXPECT_EQ(chunked.bytes_on_disk(), one.bytes_on_disk());
-  for (size_t t = 0; t < tiles; ++t) {
-    ASSERT_EQ(chunked.points(t), one.points(t));
-    const Result<PointBatch> a = one.Read(t);
-    const Result<PointBatch> b = chunked.Read(t);
-    ASSERT_TRUE(a.ok() && b.ok());
-    ASSERT_TRUE(std::equal(a->positions().begin(), a->positions().end(), b->positions().begin()));
-    ASSERT_TRUE(std::equal(a->normals().begin(), a->normals().end(), b->normals().begin()));
-  }
-}
-
 TEST(TileFilesTest, FullDiskIsResourceExhaustedAndLeavesNothing) {
   const Distributed d = PlanFandisk(50'000, 1'000);
   ScratchDir dir;
@@ -115,13 +107,14 @@ TEST(TileFilesTest, FullDiskIsResourceExhaustedAndLeavesNothing) {
   Status failed;
   {
     TileFiles files(storage, dir.path(), d.plan.tiles.size(), d.cloud.attributes(), 2048);
-    for (size_t i = 0; i < d.cloud.size() && failed.ok(); ++i) {
-      failed = files.Add(d.plan.TileOf(d.root, d.cloud.positions()[i]), d.cloud, i);
-    }
+    failed = AddInChunks(files, d, TilesOf(d), 1000, 1);
     if (failed.ok()) failed = files.Flush();
     ASSERT_EQ(failed.code(), StatusCode::kResourceExhausted) << failed.ToString();
     EXPECT_NE(failed.message().find("tile-"), std::string::npos) << failed.message();
-    EXPECT_EQ(files.Add(0, d.cloud, 0).code(), StatusCode::kResourceExhausted);  // sticky
+    PointBatch one(d.cloud.attributes());
+    one.AppendFrom(d.cloud, 0);
+    EXPECT_EQ(files.Add(one, std::vector<int64_t>{0}).code(), StatusCode::kResourceExhausted)
+        << "sticky";
     EXPECT_EQ(files.Read(0).status().code(), StatusCode::kResourceExhausted);
     EXPECT_GT(dir.EntryCount(), 0u);
   }
@@ -132,7 +125,7 @@ TEST(TileFilesTest, MissingDirectoryIsNamed) {
   auto storage = LocalTileStorage();
   const Distributed d = PlanFandisk(2'000, 100'000);
   TileFiles files(*storage, "/nonexistent/pcm-tiles", 1, d.cloud.attributes(), 1);
-  const Status status = files.Add(0, d.cloud, 0);
+  const Status status = files.Add(d.cloud, std::vector<int64_t>(d.cloud.size(), 0));
   EXPECT_EQ(status.code(), StatusCode::kNotFound) << status.ToString();
   EXPECT_NE(status.message().find("/nonexistent/pcm-tiles/tile-0.pts"), std::string::npos);
 }
@@ -149,9 +142,7 @@ TEST(TileFilesTest, RealTmpfsRunsFull) {
   Status failed;
   {
     TileFiles files(*storage, dir.path(), d.plan.tiles.size(), d.cloud.attributes(), 8192);
-    for (size_t i = 0; i < d.cloud.size() && failed.ok(); ++i) {
-      failed = files.Add(d.plan.TileOf(d.root, d.cloud.positions()[i]), d.cloud, i);
-    }
+    failed = AddInChunks(files, d, TilesOf(d), 1000, 1);
     if (failed.ok()) failed = files.Flush();
   }
   const size_t left = dir.EntryCount();
