@@ -71,10 +71,11 @@ Result<TileRounding> RoundAcrossTiles(const TileKeeper& keeper, const BudgetLeve
     short_by -= out.top_up[t];
     if (out.top_up[t] == 0) continue;
     // The grid's share of the points given.
-    RoundingCarry at = out.carry_at[t];
     PCM_ASSIGN_OR_RETURN(const std::vector<LeafBudget> budgets, keeper.Budgets(t));
-    const uint64_t before = GridShare(RoundShares(budgets, level, at), density[t]);
-    PCM_ASSIGN_OR_RETURN(const std::vector<uint32_t> keep, TileKeep(keeper, out, t));
+    RoundingCarry at = out.carry_at[t];
+    std::vector<uint32_t> keep = RoundShares(budgets, level, at);
+    const uint64_t before = GridShare(keep, density[t]);
+    TopUp(budgets, keep, out.top_up[t]);
     flat_budget += GridShare(keep, density[t]) - before;
   }
   return out;

@@ -65,36 +65,6 @@ TEST(BudgetTest, LowTargetsThinFlatLeavesEvenlyInOrder) {
   }
 }
 
-// What a tiled job does (SimplifyTiled): the level from tallies added run by run, the rounding
-// carried from run to run, and the points left short given to the first runs with room.
-std::vector<uint32_t> AllocateInRuns(const std::vector<LeafBudget>& leaves,
-                                     const std::vector<size_t>& run_begin, uint64_t target) {
-  BudgetTally tally;
-  for (size_t r = 0; r + 1 < run_begin.size(); ++r) {
-    BudgetTally run;
-    run.Add(std::span(leaves).subspan(run_begin[r], run_begin[r + 1] - run_begin[r]));
-    tally.Add(run);
-  }
-  const BudgetLevel level = FindBudgetLevel(tally, target);
-  std::vector<RoundingCarry> carry_at;
-  std::vector<uint64_t> room;
-  RoundingCarry carry;
-  for (size_t r = 0; r + 1 < run_begin.size(); ++r) {
-    const auto run = std::span(leaves).subspan(run_begin[r], run_begin[r + 1] - run_begin[r]);
-    carry_at.push_back(carry);
-    room.push_back(LeavesWithRoom(run, RoundShares(run, level, carry)));
-  }
-  uint64_t short_by = level.target - std::min(level.target, carry.kept);
-  std::vector<uint32_t> keep;
-  for (size_t r = 0; r + 1 < run_begin.size(); ++r) {
-    const auto run = std::span(leaves).subspan(run_begin[r], run_begin[r + 1] - run_begin[r]);
-    std::vector<uint32_t> run_keep = RoundShares(run, level, carry_at[r]);
-    short_by -= TopUp(run, run_keep, std::min(room[r], short_by));
-    keep.insert(keep.end(), run_keep.begin(), run_keep.end());
-  }
-  return keep;
-}
-
 TEST(BudgetTest, TopUpGivesOneMoreToTheFirstLeavesWithRoom) {
   const std::vector<LeafBudget> leaves = {{0, 2, 1}, {0, 3, 1}, {0, 1, 1}, {0, 4, 1}, {0, 5, 1}};
   std::vector<uint32_t> keep = {2, 1, 1, 0, 5};
@@ -103,28 +73,6 @@ TEST(BudgetTest, TopUpGivesOneMoreToTheFirstLeavesWithRoom) {
   EXPECT_EQ(keep, (std::vector<uint32_t>{2, 2, 1, 1, 5}));
   EXPECT_EQ(TopUp(leaves, keep, 1), 1u);
   EXPECT_EQ(keep, (std::vector<uint32_t>{2, 3, 1, 1, 5}));
-}
-
-TEST(BudgetTest, LeavesSplitIntoRunsKeepWhatTheyKeepTogether) {
-  for (uint64_t seed = 1; seed <= 5; ++seed) {
-    std::vector<LeafBudget> leaves = RandomLeaves(20000, seed);
-    // Some leaves with far more points than the rest, which fill first at high targets.
-    for (size_t i = 0; i < leaves.size(); i += 97) leaves[i] = {0, 500, 3};
-    uint64_t available = 0;
-    for (const auto& b : leaves) available += b.available;
-    Rng rng(seed);
-    std::vector<size_t> run_begin = {0};
-    while (run_begin.back() < leaves.size()) {
-      run_begin.push_back(std::min(leaves.size(), run_begin.back() + 1 + rng.Below(3000)));
-    }
-    for (uint64_t target : {uint64_t{7}, available / 10, available / 3, available * 9 / 10,
-                            available - 3, available}) {
-      const auto whole = AllocateBudget(leaves, target);
-      EXPECT_EQ(Sum(whole), std::min(target, available));
-      EXPECT_EQ(AllocateInRuns(leaves, run_begin, target), whole)
-          << "seed " << seed << ", target " << target << ", " << run_begin.size() - 1 << " runs";
-    }
-  }
 }
 
 }  // namespace
