@@ -156,6 +156,7 @@ struct CellSizes {
 
   void AddInside(uint64_t key, uint32_t members) {
     ++inside;
+    if (members >= inside_by_members.size()) inside_by_members.resize(members + 1, 0);
     ++inside_by_members[members];
     fullest.Add(members, key);
   }
@@ -167,16 +168,21 @@ struct CellSizes {
   uint64_t cells() const { return inside + shared.size(); }
   // (members, cells) over all cells, ascending.
   std::vector<std::pair<uint32_t, uint64_t>> Histogram() const {
-    std::unordered_map<uint32_t, uint64_t> by_members = inside_by_members;
-    for (const auto& [key, cell] : shared) ++by_members[cell.members];
-    std::vector<std::pair<uint32_t, uint64_t>> histogram(by_members.begin(), by_members.end());
-    std::sort(histogram.begin(), histogram.end());
+    std::vector<uint64_t> by_members = inside_by_members;
+    for (const auto& [key, cell] : shared) {
+      if (cell.members >= by_members.size()) by_members.resize(cell.members + 1, 0);
+      ++by_members[cell.members];
+    }
+    std::vector<std::pair<uint32_t, uint64_t>> histogram;
+    for (uint32_t members = 0; members < by_members.size(); ++members) {
+      if (by_members[members] > 0) histogram.emplace_back(members, by_members[members]);
+    }
     return histogram;
   }
 
   uint64_t inside = 0;
-  std::unordered_map<uint32_t, uint64_t> inside_by_members;
-  FullestCells fullest;  // of the inside cells
+  std::vector<uint64_t> inside_by_members;  // cells by their members
+  FullestCells fullest;                     // of the inside cells
   std::unordered_map<uint64_t, SharedCell> shared;
 };
 
