@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cassert>
 #include <cmath>
 #include <string>
 
@@ -34,13 +35,14 @@ Cube Cube::Around(const Box3f& box, double margin) {
   return cube;
 }
 
-Cell Cube::CellOf(const Vec3f& p, int level) const {
+Cell Cube::CellOf(const Vec3f& p, int level) const { return LevelCells(*this, level).CellOf(p); }
+
+LevelCells::LevelCells(const Cube& cube, int level)
+    : min_(cube.min),
+      scale_(std::ldexp(1.0 / cube.side, level)),
+      max_cell_(static_cast<double>((1u << level) - 1)),
+      level_(level) {
   assert(level >= 0 && level <= kMaxOctreeDepth);
-  const double scale = std::ldexp(1.0 / side, level);
-  const double max_cell = static_cast<double>((1u << level) - 1);
-  return Cell{octree_internal::QuantizeAxis(p.x(), min.x(), scale, max_cell),
-              octree_internal::QuantizeAxis(p.y(), min.y(), scale, max_cell),
-              octree_internal::QuantizeAxis(p.z(), min.z(), scale, max_cell)};
 }
 
 double Cube::CellSide(int level) const { return std::ldexp(side, -level); }

@@ -1,6 +1,7 @@
 // The octree of ALGORITHMS.md §1, with nodes in flat arrays keyed by NodeKey.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <span>
 #include <vector>
@@ -47,6 +48,45 @@ struct Cube {
   double CellSide(int level) const;
   // Lower corner of a node.
   Vec3d NodeMin(NodeKey key) const;
+};
+
+namespace octree_internal {
+
+// One axis of Cube::CellOf: floor((p - min) * scale) clamped into [0, max_cell], where scale is
+// 2^level / side and max_cell 2^level - 1. Every octant decision goes through here so that the
+// tree and CellOf agree exactly. Branch-free; NaN maps to 0.
+inline uint32_t QuantizeAxis(float p, double min, double scale, double max_cell) {
+  const double s = (static_cast<double>(p) - min) * scale;
+  // std::max(0, NaN) is 0. Truncation is floor on [0, max_cell].
+  return static_cast<uint32_t>(std::min(std::max(0.0, s), max_cell));
+}
+
+}  // namespace octree_internal
+
+// Cube::CellOf at one level with its scale worked out once, inline: for the passes that place
+// every point of a cloud in a cell. Same arithmetic, so the same cells.
+class LevelCells {
+ public:
+  // REQUIRES: 0 <= level <= kMaxOctreeDepth.
+  LevelCells(const Cube& cube, int level);
+
+  int level() const { return level_; }
+  Cell CellOf(const Vec3f& p) const {
+    return Cell{octree_internal::QuantizeAxis(p.x(), min_.x(), scale_, max_cell_),
+                octree_internal::QuantizeAxis(p.y(), min_.y(), scale_, max_cell_),
+                octree_internal::QuantizeAxis(p.z(), min_.z(), scale_, max_cell_)};
+  }
+  // NodeKey::FromCell(level(), CellOf(p)).path(): in [0, 8^level).
+  uint64_t PathOf(const Vec3f& p) const {
+    const Cell c = CellOf(p);
+    return MortonSpread3(c.x) << 2 | MortonSpread3(c.y) << 1 | MortonSpread3(c.z);
+  }
+
+ private:
+  Vec3d min_;
+  double scale_ = 1;
+  double max_cell_ = 0;
+  int level_ = 0;
 };
 
 struct Leaf {

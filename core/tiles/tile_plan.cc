@@ -4,6 +4,7 @@
 #include <cassert>
 #include <cmath>
 #include <iterator>
+#include <utility>
 
 namespace pcm {
 namespace {
@@ -14,27 +15,39 @@ uint64_t CodeAtMaxDepth(uint64_t path, int level) {
 
 }  // namespace
 
-CellCounts::CellCounts(const Cube& root, int level) : root_(root), level_(level) {
-  assert(level >= 0 && level <= kMaxOctreeDepth);
+CellCounts::CellCounts(const Cube& root, int level) : root_(root), cells_of_(root, level) {
+  if (level <= kDenseCountLevel) dense_.assign(size_t{1} << (3 * level), 0);
 }
 
 void CellCounts::Add(std::span<const Vec3f> points) {
+  total_ += points.size();
+  unfolded_ = unfolded_ || !points.empty();
+  if (!dense_.empty()) {
+    for (const Vec3f& p : points) ++dense_[cells_of_.PathOf(p)];
+    return;
+  }
   uint64_t last = ~uint64_t{0}, run = 0;  // consecutive points mostly share a coarse cell
   for (const Vec3f& p : points) {
-    const uint64_t path = NodeKey::FromCell(level_, root_.CellOf(p, level_)).path();
+    const uint64_t path = cells_of_.PathOf(p);
     if (path != last) {
-      if (run > 0) counts_[last] += run;
+      if (run > 0) sparse_[last] += run;
       last = path, run = 0;
     }
     ++run;
   }
-  if (run > 0) counts_[last] += run;
-  total_ += points.size();
+  if (run > 0) sparse_[last] += run;
 }
 
 void CellCounts::Merge(const CellCounts& other) {
-  assert(other.level_ == level_);
-  for (const auto& [path, n] : other.cells()) counts_[path] += n;
+  assert(other.level() == level());
+  unfolded_ = unfolded_ || other.total_ > 0;
+  for (const auto& [path, n] : other.cells()) {
+    if (dense_.empty()) {
+      sparse_[path] += n;
+    } else {
+      dense_[path] += n;
+    }
+  }
   total_ += other.total_;
 }
 
@@ -44,10 +57,19 @@ std::span<const std::pair<uint64_t, uint64_t>> CellCounts::cells() const {
 }
 
 void CellCounts::Flush() const {
-  if (counts_.empty()) return;
-  std::vector<std::pair<uint64_t, uint64_t>> added(counts_.begin(), counts_.end());
-  counts_.clear();
-  std::sort(added.begin(), added.end());
+  if (!unfolded_) return;
+  unfolded_ = false;
+  std::vector<std::pair<uint64_t, uint64_t>> added;
+  if (!dense_.empty()) {
+    for (uint64_t path = 0; path < dense_.size(); ++path) {
+      if (dense_[path] > 0) added.emplace_back(path, std::exchange(dense_[path], 0));
+    }
+  } else {
+    added.assign(sparse_.begin(), sparse_.end());
+    sparse_.clear();
+    std::sort(added.begin(), added.end());
+  }
+  if (added.empty()) return;
   // Fold them in: both lists are sorted by path.
   std::vector<std::pair<uint64_t, uint64_t>> merged;
   merged.reserve(cells_.size() + added.size());
@@ -63,14 +85,31 @@ void CellCounts::Flush() const {
 }
 
 int64_t TilePlan::TileOf(const Cube& root, const Vec3f& p) const {
-  const uint64_t code = CodeAtMaxDepth(
-      NodeKey::FromCell(count_level, root.CellOf(p, count_level)).path(), count_level);
+  return TileOfPath(LevelCells(root, count_level).PathOf(p));
+}
+
+int64_t TilePlan::TileOfPath(uint64_t path) const {
+  const uint64_t code = CodeAtMaxDepth(path, count_level);
   const auto it = std::upper_bound(tiles.begin(), tiles.end(), code, [](uint64_t c, const Tile& t) {
     return c < t.key.MortonBegin();
   });
   if (it == tiles.begin()) return -1;
   const auto i = static_cast<int64_t>(it - tiles.begin()) - 1;
   return code < tiles[i].key.MortonEnd() ? i : -1;
+}
+
+TileLookup::TileLookup(const TilePlan& plan, const Cube& root)
+    : plan_(plan), cells_of_(root, plan.count_level) {
+  if (plan.count_level > kDenseCountLevel) return;
+  table_.assign(size_t{1} << (3 * plan.count_level), -1);
+  for (size_t i = 0; i < plan.tiles.size(); ++i) {
+    // A tile is a node at or above the count level: a run of its cells.
+    const NodeKey key = plan.tiles[i].key;
+    const int shift = 3 * (plan.count_level - key.level());
+    std::fill(table_.begin() + static_cast<ptrdiff_t>(key.path() << shift),
+              table_.begin() + static_cast<ptrdiff_t>((key.path() + 1) << shift),
+              static_cast<int32_t>(i));
+  }
 }
 
 namespace {

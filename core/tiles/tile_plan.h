@@ -17,16 +17,20 @@
 
 namespace pcm {
 
-// Point counts per occupied cell of one level of the octree over `root`, kept sparse (a surface
-// occupies few of the 8^level cells). Not thread-safe: count chunks on separate instances and
-// Merge them; the result does not depend on how the points were split.
+// Levels up to this are counted and looked up in flat tables over all their cells (8^6 of them:
+// 2 MiB of counts, 1 MiB of tile indices); deeper levels, sparsely.
+inline constexpr int kDenseCountLevel = 6;
+
+// Point counts per occupied cell of one level of the octree over `root`. Not thread-safe: count
+// chunks on separate instances and Merge them; the result does not depend on how the points were
+// split.
 class CellCounts {
  public:
   // REQUIRES: 0 <= level <= kMaxOctreeDepth.
   CellCounts(const Cube& root, int level);
 
   const Cube& root() const { return root_; }
-  int level() const { return level_; }
+  int level() const { return cells_of_.level(); }
 
   void Add(std::span<const Vec3f> points);
   // REQUIRES: other has the same root and level.
@@ -37,14 +41,16 @@ class CellCounts {
   std::span<const std::pair<uint64_t, uint64_t>> cells() const;
 
  private:
-  void Flush() const;  // folds counts_ into cells_
+  void Flush() const;  // folds dense_ or sparse_ into cells_
 
   Cube root_;
-  int level_ = 0;
+  LevelCells cells_of_;
   uint64_t total_ = 0;
-  // Counted cells by path, not yet in cells_: a coarse level has few occupied cells, so a hash
-  // map beats sorting the points' paths.
-  mutable std::unordered_map<uint64_t, uint64_t> counts_;
+  // Counts not yet in cells_: per cell of the level up to kDenseCountLevel; deeper, by path in a
+  // hash map (a surface occupies few of the 8^level cells).
+  mutable std::vector<uint64_t> dense_;
+  mutable std::unordered_map<uint64_t, uint64_t> sparse_;
+  mutable bool unfolded_ = false;  // counts were added since the last Flush
   mutable std::vector<std::pair<uint64_t, uint64_t>> cells_;
 };
 
@@ -61,6 +67,26 @@ struct TilePlan {
   // Index of the tile holding p (by p's count-level cell), or -1 when no tile covers that cell
   // (p was not among the counted points).
   int64_t TileOf(const Cube& root, const Vec3f& p) const;
+  // The same for a count-level cell, by its Morton path.
+  int64_t TileOfPath(uint64_t path) const;
+};
+
+// TilePlan::TileOf for every point of a cloud: a table of the count level's cells when that level
+// is at most kDenseCountLevel, else the plan's search. Read-only once made: share it between
+// threads. REQUIRES: the plan outlives it.
+class TileLookup {
+ public:
+  TileLookup(const TilePlan& plan, const Cube& root);
+
+  int64_t TileOf(const Vec3f& p) const {
+    const uint64_t path = cells_of_.PathOf(p);
+    return table_.empty() ? plan_.TileOfPath(path) : table_[path];
+  }
+
+ private:
+  const TilePlan& plan_;
+  LevelCells cells_of_;
+  std::vector<int32_t> table_;  // per count-level cell: its tile, or -1
 };
 
 // The coarsest nodes holding at most `budget` points each. A count-level cell that holds more

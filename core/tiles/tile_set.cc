@@ -23,27 +23,6 @@ constexpr size_t kParallelGrain = size_t{1} << 13;  // points a task of the coun
 
 constexpr const char* kSpillName = "spill.pts";
 
-// TilePlan::TileOf through a direct-mapped cache of count-level cells: a coarse level has few
-// occupied cells, so most points skip the search among the tiles.
-class TileCache {
- public:
-  int64_t TileOf(const TilePlan& plan, const Cube& root, const Vec3f& p) {
-    const uint64_t path =
-        NodeKey::FromCell(plan.count_level, root.CellOf(p, plan.count_level)).path();
-    Entry& entry = entries_[(path * 0x9e3779b97f4a7c15ull) >> (64 - kBits)];
-    if (entry.path != path) entry = {path, plan.TileOf(root, p)};
-    return entry.tile;
-  }
-
- private:
-  static constexpr int kBits = 12;
-  struct Entry {
-    uint64_t path = ~uint64_t{0};
-    int64_t tile = -1;
-  };
-  std::vector<Entry> entries_ = std::vector<Entry>(size_t{1} << kBits);
-};
-
 std::string Points(uint64_t n) { return std::to_string(n) + (n == 1 ? " point" : " points"); }
 
 std::string FormatBox(const Box3f& box) {
@@ -253,7 +232,7 @@ class TileSetBuilder {
   Status Distribute(std::span<const SpillFile* const> runs, TileFiles& files) {
     const TilePlan& plan = set_.plan_;
     std::vector<int64_t> tile_of;
-    tbb::enumerable_thread_specific<TileCache> caches;
+    const TileLookup lookup(plan, set_.root_);
     PCM_RETURN_IF_ERROR(ForEachChunk(
         runs, Phase::kDistribute, "distributing its input",
         [&](const SpillFile& run, const PointBatch& chunk, uint64_t first) {
@@ -262,9 +241,8 @@ class TileSetBuilder {
           tile_of.resize(chunk.size());
           tbb::parallel_for(tbb::blocked_range<size_t>(0, chunk.size(), kParallelGrain),
                             [&](const tbb::blocked_range<size_t>& r) {
-                              TileCache& cache = caches.local();
                               for (size_t i = r.begin(); i < r.end(); ++i) {
-                                tile_of[i] = cache.TileOf(plan, set_.root_, chunk.positions()[i]);
+                                tile_of[i] = lookup.TileOf(chunk.positions()[i]);
                               }
                             });
           for (size_t i = 0; i < chunk.size(); ++i) {

@@ -115,7 +115,7 @@ class TileSet {
 // options.work_dir. Progress: Phase::kSpill (done = points read, total = the declared count or
 // 0), then kPartition and kDistribute (done = points, total = points()), a few hundred reports
 // at most. Memory: the tile budget's points (before the cloud is known to be larger), a spill
-// buffer of 4 MiB, a chunk, the distribute buffers and the sparse cell counts; never the whole
+// buffer of 4 MiB, a chunk, the distribute buffers and the cell counts (a few MiB); never the whole
 // cloud once it is larger than a tile.
 // Errors: the source's own, unchanged; INVALID_ARGUMENT for bad options, a cloud without points
 // or with a non-finite bounding box; RESOURCE_EXHAUSTED (naming the file) for a full disk;

@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <map>
+#include <utility>
 #include <vector>
 
 #include "core/geometry/box.h"
@@ -23,17 +25,61 @@ CellCounts CountInChunks(const PointBatch& cloud, const Cube& root, int level, s
   return counts;
 }
 
-TEST(TilePlanTest, CountsDoNotDependOnChunking) {
+// Levels counted in a flat table (up to kDenseCountLevel) and sparsely (deeper) give the cells
+// Cube::CellOf gives, however the points are split.
+TEST(TilePlanTest, CountsAreTheCellsOfThePointsAtEveryLevel) {
   const auto model = testing::SampleModel("fandisk.off", 50'000, 3);
   const PointBatch& cloud = model.samples.points;
   const Cube root = Cube::Around(BoundingBox(cloud.positions()), 1e-3);
-  const CellCounts whole = CountInChunks(cloud, root, 6, cloud.size());
-  const CellCounts chunked = CountInChunks(cloud, root, 6, 777);
-  EXPECT_EQ(whole.total(), cloud.size());
-  EXPECT_EQ(chunked.total(), cloud.size());
-  ASSERT_EQ(whole.cells().size(), chunked.cells().size());
-  for (size_t i = 0; i < whole.cells().size(); ++i) {
-    EXPECT_EQ(whole.cells()[i], chunked.cells()[i]) << "cell " << i;
+  for (const int level : {1, 4, kDenseCountLevel, kDenseCountLevel + 1, 9}) {
+    std::map<uint64_t, uint64_t> expected;
+    for (const Vec3f& p : cloud.positions()) {
+      ++expected[NodeKey::FromCell(level, root.CellOf(p, level)).path()];
+    }
+    const CellCounts whole = CountInChunks(cloud, root, level, cloud.size());
+    const CellCounts chunked = CountInChunks(cloud, root, level, 777);
+    EXPECT_EQ(whole.total(), cloud.size());
+    EXPECT_EQ(chunked.total(), cloud.size());
+    for (const CellCounts* counts : {&whole, &chunked}) {
+      ASSERT_EQ(counts->cells().size(), expected.size()) << "level " << level;
+      size_t i = 0;
+      for (const auto& [path, n] : expected) {
+        ASSERT_EQ(counts->cells()[i++], std::make_pair(path, n)) << "level " << level;
+      }
+    }
+  }
+}
+
+// TileLookup names the tile TilePlan::TileOf names, from its table (count level up to
+// kDenseCountLevel) or the plan's search (deeper), and -1 where no tile is.
+TEST(TilePlanTest, LookupNamesTheTileOfThePlan) {
+  const auto model = testing::SampleModel("fandisk.off", 50'000, 3);
+  const PointBatch& cloud = model.samples.points;
+  const Cube root = Cube::Around(BoundingBox(cloud.positions()), 1e-3);
+  for (const int level : {3, kDenseCountLevel, kDenseCountLevel + 2}) {
+    const TilePlan plan = PlanTiles(CountInChunks(cloud, root, level, 4096), 500);
+    ASSERT_GT(plan.tiles.size(), 20u) << "level " << level;
+    const TileLookup lookup(plan, root);
+    std::vector<uint64_t> per_tile(plan.tiles.size(), 0);
+    for (const Vec3f& p : cloud.positions()) {
+      const int64_t t = lookup.TileOf(p);
+      ASSERT_EQ(t, plan.TileOf(root, p)) << "level " << level;
+      ASSERT_GE(t, 0);
+      ++per_tile[static_cast<size_t>(t)];
+    }
+    for (size_t t = 0; t < plan.tiles.size(); ++t) EXPECT_EQ(per_tile[t], plan.tiles[t].points);
+    // The centres of the count level's cells that no tile covers.
+    size_t uncovered = 0;
+    const double side = root.CellSide(level);
+    for (uint64_t path = 0; path < (uint64_t{1} << (3 * level)); path += 7) {
+      if (plan.TileOfPath(path) >= 0) continue;
+      const NodeKey cell = NodeKey::FromValue((uint64_t{1} << (3 * level)) | path);
+      const Vec3f centre = (root.NodeMin(cell) + Vec3d::Constant(side / 2)).cast<float>();
+      ASSERT_EQ(plan.TileOf(root, centre), -1) << "level " << level;
+      ASSERT_EQ(lookup.TileOf(centre), -1) << "level " << level;
+      ++uncovered;
+    }
+    EXPECT_GT(uncovered, 0u) << "level " << level;
   }
 }
 
