@@ -16,18 +16,22 @@ std::filesystem::path FileScratch::PathOf(size_t tile, const char* name) const {
   return dir_ / (std::to_string(tile) + "." + name);
 }
 
-Status FileScratch::Write(size_t tile, const char* name, std::span<const uint8_t> bytes) {
+Status FileScratch::Write(size_t tile, const char* name,
+                          std::span<const std::span<const uint8_t>> pieces) {
   Remove(tile, name);
   const std::filesystem::path path = PathOf(tile, name);
+  uint64_t bytes = 0;
+  for (const auto& piece : pieces) bytes += piece.size();
   {
     const std::lock_guard<std::mutex> lock(mutex_);
-    sizes_[path.filename().string()] = bytes.size();
+    sizes_[path.filename().string()] = bytes;
   }
-  const uint64_t held = held_ += bytes.size();
+  const uint64_t held = held_ += bytes;
   uint64_t peak = peak_.load();
   while (held > peak && !peak_.compare_exchange_weak(peak, held)) {
   }
-  return storage_.Append(path, bytes);
+  for (const auto& piece : pieces) PCM_RETURN_IF_ERROR(storage_.Append(path, piece));
+  return Status::Ok();
 }
 
 Result<std::vector<uint8_t>> FileScratch::Read(size_t tile, const char* name, uint64_t offset,

@@ -34,7 +34,9 @@ class FileScratch final : public TileScratch {
  public:
   FileScratch(TileStorage& storage, std::filesystem::path dir)
       : storage_(storage), dir_(std::move(dir)) {}
-  Status Write(size_t tile, const char* name, std::span<const uint8_t> bytes) override;
+  using TileScratch::Write;
+  Status Write(size_t tile, const char* name,
+               std::span<const std::span<const uint8_t>> pieces) override;
   Result<std::vector<uint8_t>> Read(size_t tile, const char* name, uint64_t offset,
                                     uint64_t bytes) const override;
   Status ReadInto(size_t tile, const char* name, uint64_t offset,

@@ -1,5 +1,6 @@
 #include "core/simplify/tile_keeper.h"
 
+#include <array>
 #include <cstring>
 #include <string>
 #include <type_traits>
@@ -17,24 +18,30 @@ constexpr char kBudgets[] = "budgets";
 template <typename T>
 constexpr bool kPlain = std::is_trivially_destructible_v<T> && !std::is_pointer_v<T>;
 
-class BlobWriter {
+// A blob's arrays as pieces for TileScratch::Write, without copying them: they must outlive the
+// write.
+class BlobPieces {
  public:
   template <typename T>
   void Array(std::span<const T> values) {
     static_assert(kPlain<T>);
-    const uint64_t n = values.size();
-    Append(&n, sizeof n);
-    Append(values.data(), values.size_bytes());
+    counts_.at(arrays_) = values.size();
+    pieces_.at(2 * arrays_) = AsBytes(&counts_[arrays_], sizeof(uint64_t));
+    pieces_.at(2 * arrays_ + 1) = AsBytes(values.data(), values.size_bytes());
+    ++arrays_;
   }
-  std::vector<uint8_t>& bytes() { return bytes_; }
+  std::span<const std::span<const uint8_t>> pieces() const {
+    return std::span(pieces_).first(2 * arrays_);
+  }
 
  private:
-  void Append(const void* data, size_t size) {
-    const size_t at = bytes_.size();
-    bytes_.resize(at + size);
-    if (size > 0) std::memcpy(bytes_.data() + at, data, size);
+  static std::span<const uint8_t> AsBytes(const void* data, size_t size) {
+    return {static_cast<const uint8_t*>(data), size};
   }
-  std::vector<uint8_t> bytes_;
+  static constexpr size_t kMaxArrays = 5;
+  size_t arrays_ = 0;
+  std::array<uint64_t, kMaxArrays> counts_{};
+  std::array<std::span<const uint8_t>, 2 * kMaxArrays> pieces_{};
 };
 
 class BlobReader {
@@ -89,23 +96,43 @@ Status TileKeeper::PutSorted(size_t tile, SortedTile sorted) {
     sorted_[tile] = std::make_shared<const SortedTile>(std::move(sorted));
     return Status::Ok();
   }
-  BlobWriter blob;
+  BlobPieces blob;
   blob.Array(sorted.leaves());
   blob.Array(std::span<const Vec3f>(sorted.points.positions()));
-  return scratch_->Write(tile, kSorted, blob.bytes());
+  return scratch_->Write(tile, kSorted, blob.pieces());
 }
 
 Result<std::shared_ptr<const SortedTile>> TileKeeper::Sorted(size_t tile) const {
   if (scratch_ == nullptr) return sorted_[tile];
-  PCM_ASSIGN_OR_RETURN(const std::vector<uint8_t> bytes, scratch_->Read(tile, kSorted, 0, ~0ull));
-  BlobReader blob(bytes, tile, kSorted);
+  std::vector<Leaf> leaves(leaf_counts_[tile]);
   auto sorted = std::make_shared<SortedTile>();
-  PCM_ASSIGN_OR_RETURN(std::vector<Leaf> leaves, blob.Array<Leaf>());
+  sorted->points.Resize(point_counts_[tile]);
+  PCM_RETURN_IF_ERROR(ReadSorted(tile, leaves, sorted->points.positions()));
   sorted->tree = Octree::FromLeaves(root_, std::move(leaves));
-  PCM_ASSIGN_OR_RETURN(std::vector<Vec3f> positions, blob.Array<Vec3f>());
-  sorted->points.Resize(positions.size());
-  std::copy(positions.begin(), positions.end(), sorted->points.positions().begin());
   return std::shared_ptr<const SortedTile>(std::move(sorted));
+}
+
+Status TileKeeper::ReadSorted(size_t tile, std::span<Leaf> leaves,
+                              std::span<Vec3f> positions) const {
+  // Each array's count, then the array, read straight into place.
+  uint64_t offset = 0;
+  auto read_array = [&](std::span<uint8_t> into, uint64_t count) -> Status {
+    uint64_t written = 0;
+    PCM_RETURN_IF_ERROR(scratch_->ReadInto(tile, kSorted, offset,
+                                           {reinterpret_cast<uint8_t*>(&written), sizeof written}));
+    if (written != count) {
+      return DataLossError("tile " + std::to_string(tile) + "'s sorted blob holds " +
+                           std::to_string(written) + " elements where " + std::to_string(count) +
+                           " were written");
+    }
+    PCM_RETURN_IF_ERROR(scratch_->ReadInto(tile, kSorted, offset + sizeof written, into));
+    offset += sizeof written + into.size();
+    return Status::Ok();
+  };
+  PCM_RETURN_IF_ERROR(
+      read_array({reinterpret_cast<uint8_t*>(leaves.data()), leaves.size_bytes()}, leaves.size()));
+  return read_array({reinterpret_cast<uint8_t*>(positions.data()), positions.size_bytes()},
+                    positions.size());
 }
 
 Result<std::shared_ptr<const Octree>> TileKeeper::Leaves(size_t tile) const {
@@ -162,12 +189,7 @@ Status TileKeeper::LoadPoints(size_t tile, Points& reuse) const {
   if (reuse.positions.size() < point_counts_[tile]) reuse.positions.resize(point_counts_[tile]);
   const std::span<Leaf> leaves(reuse.leaves.data(), leaf_counts_[tile]);
   const std::span<Vec3f> positions(reuse.positions.data(), point_counts_[tile]);
-  PCM_RETURN_IF_ERROR(
-      scratch_->ReadInto(tile, kSorted, sizeof(uint64_t),
-                         {reinterpret_cast<uint8_t*>(leaves.data()), leaves.size_bytes()}));
-  PCM_RETURN_IF_ERROR(
-      scratch_->ReadInto(tile, kSorted, 2 * sizeof(uint64_t) + leaves.size_bytes(),
-                         {reinterpret_cast<uint8_t*>(positions.data()), positions.size_bytes()}));
+  PCM_RETURN_IF_ERROR(ReadSorted(tile, leaves, positions));
   reuse.leaf_count = leaves.size();
   reuse.point_count = positions.size();
   reuse.kept.reset();
@@ -179,13 +201,13 @@ Status TileKeeper::PutResults(size_t tile, LeafResults results) {
     results_[tile] = std::make_shared<const LeafResults>(std::move(results));
     return Status::Ok();
   }
-  BlobWriter blob;
+  BlobPieces blob;
   blob.Array(std::span<const LeafSummary>(results.summaries));
   blob.Array(std::span<const Vec3f>(results.normals));
   blob.Array(std::span<const int8_t>(results.sign));
   blob.Array(std::span<const uint32_t>(results.part));
   blob.Array(std::span<const LeafGeometry>(results.geometries));
-  return scratch_->Write(tile, kResults, blob.bytes());
+  return scratch_->Write(tile, kResults, blob.pieces());
 }
 
 Result<std::shared_ptr<const LeafResults>> TileKeeper::Results(size_t tile) const {
@@ -206,9 +228,9 @@ Status TileKeeper::PutBudgets(size_t tile, std::vector<LeafBudget> budgets) {
     budgets_[tile] = std::move(budgets);
     return Status::Ok();
   }
-  BlobWriter blob;
+  BlobPieces blob;
   blob.Array(std::span<const LeafBudget>(budgets));
-  return scratch_->Write(tile, kBudgets, blob.bytes());
+  return scratch_->Write(tile, kBudgets, blob.pieces());
 }
 
 Result<std::vector<LeafBudget>> TileKeeper::Budgets(size_t tile) const {

@@ -72,6 +72,9 @@ class TileKeeper {
   void Drop(size_t tile);
 
  private:
+  // The sorted blob's leaves and positions into the given spans, their sizes as PutSorted wrote.
+  Status ReadSorted(size_t tile, std::span<Leaf> leaves, std::span<Vec3f> positions) const;
+
   TileScratch* scratch_;
   Cube root_;
   std::vector<uint64_t> leaf_counts_;   // per tile, for ranged reads of its points

@@ -33,8 +33,14 @@ class CloudTiles {
 class TileScratch {
  public:
   virtual ~TileScratch() = default;
-  // Replaces blob `name` of `tile`. Errors name the file (RESOURCE_EXHAUSTED for a full disk).
-  virtual Status Write(size_t tile, const char* name, std::span<const uint8_t> bytes) = 0;
+  // Replaces blob `name` of `tile` with the pieces, one after the other. Errors name the file
+  // (RESOURCE_EXHAUSTED for a full disk).
+  virtual Status Write(size_t tile, const char* name,
+                       std::span<const std::span<const uint8_t>> pieces) = 0;
+  Status Write(size_t tile, const char* name, std::span<const uint8_t> bytes) {
+    const std::span<const uint8_t> one[] = {bytes};
+    return Write(tile, name, one);
+  }
   // Up to `bytes` bytes of the blob from `offset` (fewer at its end; all of it for ~0).
   virtual Result<std::vector<uint8_t>> Read(size_t tile, const char* name, uint64_t offset,
                                             uint64_t bytes) const = 0;
