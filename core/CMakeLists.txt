@@ -12,9 +12,9 @@ pcm_library(pcm_geometry SOURCES geometry/point_batch.cc geometry/box.cc geometr
             DEPS pcm_base Eigen3::Eigen nanoflann::nanoflann)
 pcm_library(pcm_io SOURCES io/file_reader.cc io/format_detect.cc io/io_errors.cc io/mesh_file.cc
             io/mesh_ply.cc io/off_format.cc io/ply_header.cc io/ply_reader.cc io/ply_records.cc
-            io/ply_vertex_reader.cc io/ply_writer.cc io/point_file.cc io/text_fields.cc
-            io/text_readers.cc
-            DEPS pcm_geometry FastFloat::fast_float)
+            io/ply_vertex_reader.cc io/ply_writer.cc io/point_file.cc io/read_ahead.cc
+            io/text_fields.cc io/text_readers.cc
+            DEPS pcm_geometry FastFloat::fast_float Threads::Threads)
 pcm_library(pcm_octree SOURCES octree/node_key.cc octree/octree.cc octree/octree_build.cc
             DEPS pcm_geometry TBB::tbb)
 pcm_library(pcm_tiles SOURCES tiles/spill_file.cc tiles/tile_files.cc tiles/tile_flow.cc

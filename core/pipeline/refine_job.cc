@@ -4,6 +4,7 @@
 
 #include <tbb/task_arena.h>
 
+#include "core/io/read_ahead.h"
 #include "core/pipeline/job_io.h"
 #include "core/pipeline/tile_adapters.h"
 #include "core/refine/tiled_refine.h"
@@ -221,8 +222,9 @@ Result<RefineStats> RefineInTiles(PointSource& source, const RefineOptions& opti
   tiling.in_memory_points = std::max(plan.in_memory_points, plan.tile_budget);
   tiling.distribute_buffer_bytes = plan.distribute_buffer_bytes;
   tiling.attributes = Attributes{.normals = true, .features = true};
-  tiling.margin = 1e-3;  // refinement's round cube (RefineRoundTiled)
-  PCM_ASSIGN_OR_RETURN(TileSet input, BuildTileSet(source, storage, tiling, context));
+  tiling.margin = 1e-3;     // refinement's round cube (RefineRoundTiled)
+  ReadAhead ahead(source);  // parsed on a thread of its own while the tiler spills it
+  PCM_ASSIGN_OR_RETURN(TileSet input, BuildTileSet(ahead, storage, tiling, context));
   summary.seconds_read = SecondsSince(start);
   const uint64_t input_points = input.points();
   PCM_ASSIGN_OR_RETURN(const uint64_t target, RefineTarget(options, input_points));

@@ -2,6 +2,7 @@
 
 #include <tbb/task_arena.h>
 
+#include "core/io/read_ahead.h"
 #include "core/pipeline/job_io.h"
 #include "core/pipeline/tile_adapters.h"
 #include "core/tiles/tile_set.h"
@@ -92,8 +93,10 @@ Result<SimplifyJobSummary> RunSimplifyJob(PointSource& source, const SinkFactory
     tiling.in_memory_points = plan.in_memory_points;
     tiling.distribute_buffer_bytes = plan.distribute_buffer_bytes;
     tiling.margin = options.octree.margin;
-    // Positions only: simplification computes its own normals.
-    PCM_ASSIGN_OR_RETURN(TileSet set, BuildTileSet(source, *storage, tiling, context));
+    // Positions only: simplification computes its own normals. The input is parsed on a thread
+    // of its own while the tiler spills it.
+    ReadAhead ahead(source);
+    PCM_ASSIGN_OR_RETURN(TileSet set, BuildTileSet(ahead, *storage, tiling, context));
     summary.seconds_read = SecondsSince(start);
     summary.tiles = set.tiles();
     summary.peak_disk_bytes = set.peak_bytes_on_disk();
