@@ -20,9 +20,13 @@ namespace {
 constexpr uint64_t kMinimumMemoryLimit = uint64_t{64} << 20;
 // What the process holds besides the job: code, libraries, the reader's and writer's buffers.
 constexpr uint64_t kFixedBytes = uint64_t{48} << 20;
-// Per point of the whole cloud, for as long as the job runs: the budget's 17 bytes a leaf (at
-// about 0.15 leaves a point) and the links between orientation blocks.
-constexpr uint64_t kBytesPerCloudPoint = 4;
+// Per point of the whole cloud, for as long as a simplify job runs: the flat grid's density, a
+// byte a leaf (at about 0.15 leaves a point), and the links and frames between orientation
+// blocks (0.35 bytes a point at 50 M points), with margin. The leaves' budgets wait on disk.
+constexpr uint64_t kBytesPerCloudPoint = 1;
+// The same for refinement: its global index of each round's leaves, 16 bytes a leaf at about
+// 0.2 leaves a point.
+constexpr uint64_t kRefineBytesPerCloudPoint = 4;
 // Per point of a tile in flight: its points in leaf order (12), its halo, the leaves' analysis,
 // the octree's scratch, the output; measured at about 45 on the bundled models, with margin.
 constexpr uint64_t kBytesPerTilePoint = 64;
@@ -70,7 +74,7 @@ MemoryPlan MemoryPlanFor(const EngineOptions& options, uint64_t points, int thre
 MemoryPlan RefinePlanFor(const EngineOptions& options, uint64_t target_points, int threads) {
   MemoryPlan plan = MemoryPlanFor(options, 0, threads);
   const uint64_t held =
-      kFixedBytes + plan.distribute_buffer_bytes + target_points * kBytesPerCloudPoint;
+      kFixedBytes + plan.distribute_buffer_bytes + target_points * kRefineBytesPerCloudPoint;
   const uint64_t for_tiles =
       options.memory_limit > held ? options.memory_limit - held : options.memory_limit / 4;
   const uint64_t whole = options.memory_limit > kFixedBytes
