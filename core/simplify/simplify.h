@@ -86,8 +86,8 @@ Result<SimplifyResult> Simplify(PointBatch cloud, const SimplifyOptions& options
 using SimplifyTiles = CloudTiles;
 
 struct TiledRunOptions {
-  // Tiles held in memory at once by each pass (>= 1): it bounds the memory besides the per-leaf
-  // budget (16 bytes a leaf) and the links between orientation blocks.
+  // Tiles held in memory at once by each pass (>= 1): it bounds the memory besides the flat
+  // grid's density (a byte a leaf) and the links between orientation blocks.
   size_t max_in_flight = 2;
   // Where tiles wait between passes; null keeps them all in memory.
   TileScratch* scratch = nullptr;
