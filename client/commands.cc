@@ -19,6 +19,7 @@
 #include "core/geometry/box.h"
 #include "core/io/mesh_file.h"
 #include "core/io/point_file.h"
+#include "core/pipeline/engine.h"
 #include "core/pipeline/simplify_job.h"
 #include "core/sampling/surface_sampler.h"
 
@@ -54,6 +55,18 @@ namespace {
 int Fail(const Status& status) {
   spdlog::error("{}", status.ToString());
   return 1;
+}
+
+// The points of a cloud file: its header's count, else counted by reading it through.
+Result<uint64_t> PointsIn(const std::string& path) {
+  PCM_ASSIGN_OR_RETURN(std::unique_ptr<PointSource> source, OpenPointFile(path));
+  if (const auto declared = source->info().point_count) return *declared;
+  uint64_t points = 0;
+  while (true) {
+    PCM_ASSIGN_OR_RETURN(const PointBatch chunk, source->Next());
+    if (chunk.empty()) return points;
+    points += chunk.size();
+  }
 }
 
 void AddSimplifyFlags(CLI::App& cmd, auto& a) {
@@ -143,6 +156,16 @@ int RunSimplify(auto& a) {
       SummaryJson, SummaryText);
   if (code != 0) return code;
   if (a.report) {
+    // The comparison holds both clouds whole: a limit that cannot hold them refuses it, with the
+    // output written.
+    auto original_points = PointsIn(a.input);
+    if (!original_points.ok()) return Fail(original_points.status());
+    auto compact_points = PointsIn(a.output);
+    if (!compact_points.ok()) return Fail(compact_points.status());
+    if (Status fits = CheckComparisonFits(engine, *original_points, *compact_points); !fits.ok()) {
+      return Fail(fits.WithContext("--report (" + a.output + " is written; `pcm compare " +
+                                   a.input + " " + a.output + "` compares them without a limit)"));
+    }
     Vec3d input_origin = Vec3d::Zero(), compact_origin = Vec3d::Zero();
     auto input = ReadPointFile(a.input, {}, &input_origin);
     if (!input.ok()) return Fail(input.status());

@@ -38,6 +38,9 @@ constexpr uint64_t kRefineBytesPerWholePoint = 72;
 // (25 bytes each), their fans (40) and fitted surfaces (24), the spokes' lengths and the new
 // points (up to 3 a point, 25 bytes each), with margin.
 constexpr uint64_t kRefineBytesPerTilePoint = 320;
+// Per point of either cloud of a comparison in memory (core/compare): the points, the k-d tree
+// over each and the distances (measured: 67 at 1 M and at 10 M original points).
+constexpr uint64_t kCompareBytesPerPoint = 72;
 
 }  // namespace
 
@@ -86,6 +89,16 @@ MemoryPlan RefinePlanFor(const EngineOptions& options, uint64_t target_points, i
                          : for_tiles / (kRefineBytesPerTilePoint * plan.tiles_in_flight);
   plan.tile_budget = std::max<uint64_t>(plan.tile_budget, 4096);
   return plan;
+}
+
+Status CheckComparisonFits(const EngineOptions& options, uint64_t original_points,
+                           uint64_t test_points) {
+  const uint64_t needs = kFixedBytes + (original_points + test_points) * kCompareBytesPerPoint;
+  if (needs <= options.memory_limit) return Status::Ok();
+  return ResourceExhaustedError("comparing " + std::to_string(original_points) + " with " +
+                                std::to_string(test_points) + " points in memory needs about " +
+                                FormatByteSize(needs) + ", above the memory limit of " +
+                                FormatByteSize(options.memory_limit));
 }
 
 std::filesystem::path WorkDirParent(const EngineOptions& options) {

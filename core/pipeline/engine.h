@@ -49,6 +49,12 @@ MemoryPlan MemoryPlanFor(const EngineOptions& options, uint64_t points, int thre
 // tile_budget points, each tile in flight with two rings of leaves around it.
 MemoryPlan RefinePlanFor(const EngineOptions& options, uint64_t target_points, int threads);
 
+// Whether comparing two clouds held whole in memory, as `pcm simplify --report` does after the
+// job, fits options.memory_limit: RESOURCE_EXHAUSTED naming what it needs and the limit when not.
+// The comparison holds both clouds and a k-d tree over each: about 72 bytes a point of either.
+Status CheckComparisonFits(const EngineOptions& options, uint64_t original_points,
+                           uint64_t test_points);
+
 // A job's own directory under a parent, "pcm-<pid>-XXXXXX", removed with everything in it when
 // this goes. Move-only.
 class JobDirectory {

@@ -86,6 +86,31 @@ TEST(CliTest, ErrorsNameTheProblemAndExitNonZero) {
   EXPECT_NE(onto_dir.out.find("the output is a directory"), std::string::npos) << onto_dir.out;
 }
 
+// --report holds both clouds whole: under a limit that cannot hold them it is refused after the
+// job, naming the need and the limit, and the compact cloud stays written.
+TEST(CliTest, AReportAboveTheMemoryLimitIsRefusedAndTheOutputKept) {
+  testing::ScratchDir dir;
+  const std::string dense = dir.File("bunny.ply"), compact = dir.File("bunny-10.ply");
+  ASSERT_EQ(
+      Pcm("sample " + testing::DataPath("bunny.off") + " " + dense + " --points 400000").exit_code,
+      0);
+  CommandRun report =
+      Pcm("simplify " + dense + " " + compact + " --rate 0.1 --report --memory-limit 64M");
+  EXPECT_EQ(report.exit_code, 1) << report.out;
+  EXPECT_NE(report.out.find("RESOURCE_EXHAUSTED: --report"), std::string::npos) << report.out;
+  EXPECT_NE(report.out.find("comparing 400000 with 40000 points"), std::string::npos) << report.out;
+  EXPECT_NE(report.out.find("above the memory limit of 64 MiB"), std::string::npos) << report.out;
+  EXPECT_EQ(report.out.find("compact vs original"), std::string::npos) << report.out;
+  auto written = ReadPointFile(compact);
+  ASSERT_TRUE(written.ok()) << written.status().ToString();
+  EXPECT_EQ(written->size(), 40000u);
+
+  CommandRun roomy =
+      Pcm("simplify " + dense + " " + compact + " --rate 0.1 --report --memory-limit 256M");
+  EXPECT_EQ(roomy.exit_code, 0) << roomy.out;
+  EXPECT_NE(roomy.out.find("compact vs original"), std::string::npos) << roomy.out;
+}
+
 TEST(CliTest, RefineCompareRenderRoundTrip) {
   testing::ScratchDir dir;
   const std::string dense = dir.File("fandisk.ply"), compact = dir.File("fandisk-10.ply");
