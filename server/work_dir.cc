@@ -1,11 +1,13 @@
 #include "server/work_dir.h"
 
-#include <unistd.h>
-
 #include <fstream>
+#include <string>
+#include <string_view>
 #include <system_error>
 
 #include <fmt/format.h>
+
+#include "core/pipeline/engine.h"
 
 namespace pcm::server {
 namespace {
@@ -28,7 +30,11 @@ Status WorkDirs::Prepare() {
   std::filesystem::create_directories(root_, error);
   if (error) return FileSystemError("create", root_, error);
   for (const auto& entry : std::filesystem::directory_iterator(root_, error)) {
-    if (entry.path().filename().string().rfind("job-", 0) != 0) continue;
+    // "job-<tag>-<id>": only what a gone process of this host left (replicas may share the root).
+    const std::string name = entry.path().filename().string();
+    const size_t last_dash = name.rfind('-');
+    if (name.rfind("job-", 0) != 0 || last_dash == std::string::npos || last_dash < 4) continue;
+    if (!LeftByAGoneProcess(std::string_view(name).substr(4, last_dash - 4))) continue;
     std::filesystem::remove_all(entry.path(), error);
     if (error) return FileSystemError("sweep", entry.path(), error);
   }
@@ -37,7 +43,7 @@ Status WorkDirs::Prepare() {
 }
 
 Result<ScopedWorkDir> WorkDirs::Create(uint64_t job_id, const std::string& description) {
-  const std::filesystem::path dir = root_ / fmt::format("job-{}-{}", job_id, getpid());
+  const std::filesystem::path dir = root_ / fmt::format("job-{}-{}", ProcessTag(), job_id);
   std::error_code error;
   std::filesystem::create_directories(dir, error);
   if (error) return FileSystemError("create", dir, error);

@@ -36,12 +36,14 @@ class WorkDirs {
   // `root` empty: "<system temp dir>/pcm-work".
   explicit WorkDirs(const std::string& root);
 
-  // Creates the root and removes every "job-*" entry an earlier process left in it. Other
-  // entries are not touched. RESOURCE_EXHAUSTED / FAILED_PRECONDITION naming the path.
+  // Creates the root and removes the "job-<tag>-<id>" entries that gone processes of this host
+  // left in it (LeftByAGoneProcess, core/pipeline/engine.h): not those of live servers, nor of
+  // other hosts sharing the root. Other entries are not touched. RESOURCE_EXHAUSTED /
+  // FAILED_PRECONDITION naming the path.
   Status Prepare();
 
-  // A fresh "job-<id>-<pid>" directory holding "job.txt" with `description`, removed when the
-  // result goes.
+  // A fresh "job-<ProcessTag()>-<id>" directory holding "job.txt" with `description`, removed
+  // when the result goes.
   Result<ScopedWorkDir> Create(uint64_t job_id, const std::string& description);
   // Removes a job's directory with everything in it; errors are ignored (swept next start).
   static void Remove(const std::filesystem::path& dir);

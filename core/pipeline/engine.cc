@@ -5,7 +5,9 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cerrno>
+#include <charconv>
 #include <cstring>
 #include <string>
 #include <system_error>
@@ -108,8 +110,31 @@ std::filesystem::path WorkDirParent(const EngineOptions& options) {
   return temp.empty() ? std::filesystem::path("/tmp") : temp;
 }
 
+std::string HostTag() {
+  char name[256] = {};
+  if (gethostname(name, sizeof name - 1) != 0 || name[0] == '\0') return "unknown_host";
+  std::string tag(name);
+  for (char& c : tag) {
+    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '.') c = '_';
+  }
+  return tag;
+}
+
+std::string ProcessTag() { return HostTag() + "-" + std::to_string(getpid()); }
+
+bool LeftByAGoneProcess(std::string_view tag) {
+  const size_t dash = tag.rfind('-');
+  if (dash == std::string_view::npos || tag.substr(0, dash) != HostTag()) return false;
+  const std::string_view digits = tag.substr(dash + 1);
+  long pid = 0;
+  const auto [end, error] = std::from_chars(digits.data(), digits.data() + digits.size(), pid);
+  if (error != std::errc() || end != digits.data() + digits.size() || pid <= 0) return false;
+  if (pid == getpid()) return true;
+  return kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH;  // else alive, or not ours
+}
+
 Result<JobDirectory> JobDirectory::Create(const std::filesystem::path& parent) {
-  std::string pattern = (parent / ("pcm-" + std::to_string(getpid()) + "-XXXXXX")).string();
+  std::string pattern = (parent / ("pcm-" + ProcessTag() + "-XXXXXX")).string();
   if (mkdtemp(pattern.data()) == nullptr) {
     const int error = errno;
     const StatusCode code = error == ENOSPC || error == EDQUOT ? StatusCode::kResourceExhausted
@@ -141,13 +166,13 @@ size_t SweepStaleJobDirectories(const std::filesystem::path& parent) {
   std::error_code error;
   for (const auto& entry : std::filesystem::directory_iterator(parent, error)) {
     const std::string name = entry.path().filename().string();
-    if (name.rfind("pcm-", 0) != 0) continue;
-    const size_t dash = name.find('-', 4);
-    if (dash == std::string::npos || name.size() != dash + 7) continue;
-    char* end = nullptr;
-    const long pid = std::strtol(name.c_str() + 4, &end, 10);
-    if (end != name.c_str() + dash || pid <= 0) continue;
-    if (kill(static_cast<pid_t>(pid), 0) == 0 || errno != ESRCH) continue;  // alive, or not ours
+    // "pcm-<tag>-XXXXXX"
+    constexpr size_t kPrefix = 4, kSuffix = 7;
+    if (name.rfind("pcm-", 0) != 0 || name.size() <= kPrefix + kSuffix) continue;
+    if (name[name.size() - kSuffix] != '-') continue;
+    const std::string_view tag =
+        std::string_view(name).substr(kPrefix, name.size() - kPrefix - kSuffix);
+    if (!LeftByAGoneProcess(tag)) continue;
     std::error_code ignored;
     if (std::filesystem::remove_all(entry.path(), ignored) > 0) ++swept;
   }

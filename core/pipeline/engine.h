@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <string>
+#include <string_view>
 
 #include "core/base/status.h"
 #include "core/tiles/tile_storage.h"
@@ -19,8 +20,8 @@ struct EngineOptions {
   // whose working set fits is one tile, processed in memory; a larger one goes through tiles on
   // disk. Default 1 GiB; at least 64 MiB.
   uint64_t memory_limit = kDefaultMemoryLimit;
-  // Where the job makes its own directory ("pcm-<pid>-XXXXXX", removed when the job ends however
-  // it ends). Empty: the system's temporary directory ($TMPDIR, else /tmp).
+  // Where the job makes its own directory ("pcm-<host>-<pid>-XXXXXX", removed when the job ends
+  // however it ends). Empty: the system's temporary directory ($TMPDIR, else /tmp).
   std::filesystem::path work_dir;
   // The file system for the job's files; null: the local one. Tests inject faults through it.
   TileStorage* storage = nullptr;
@@ -55,8 +56,21 @@ MemoryPlan RefinePlanFor(const EngineOptions& options, uint64_t target_points, i
 Status CheckComparisonFits(const EngineOptions& options, uint64_t original_points,
                            uint64_t test_points);
 
-// A job's own directory under a parent, "pcm-<pid>-XXXXXX", removed with everything in it when
-// this goes. Move-only.
+// This host's name as it appears in the names of pcm's temporary directories: letters, digits
+// and '.' kept, anything else '_' (so it holds no '-'); "unknown_host" when it cannot be read.
+std::string HostTag();
+// "<HostTag()>-<pid>" of this process: what tells its directories from those of other processes
+// sharing a parent, on this host or on others (replicas on a shared volume, containers each with
+// its own pid namespace).
+std::string ProcessTag();
+// Whether a directory tagged `tag` (ProcessTag's form) was left by a process that is gone: one of
+// this host whose pid is not alive, or is this process's own (an earlier process with this pid,
+// as a restarted container's pid 1). Another host's directories are never judged gone.
+// REQUIRES: this process has made no directory with its own tag under the parent yet.
+bool LeftByAGoneProcess(std::string_view tag);
+
+// A job's own directory under a parent, "pcm-<ProcessTag()>-XXXXXX", removed with everything in
+// it when this goes. Move-only.
 class JobDirectory {
  public:
   // Creates it: RESOURCE_EXHAUSTED or FAILED_PRECONDITION naming the path when it cannot.
@@ -74,8 +88,9 @@ class JobDirectory {
   std::filesystem::path path_;
 };
 
-// Removes the "pcm-<pid>-*" directories under `parent` whose process is gone (a job killed
-// before it could clean up). Returns how many; errors are ignored (the next sweep retries).
+// Removes the "pcm-<tag>-*" directories under `parent` whose process is gone (a job killed
+// before it could clean up; LeftByAGoneProcess). Returns how many; errors are ignored (the next
+// sweep retries). Call it before this process makes its own job directories there.
 size_t SweepStaleJobDirectories(const std::filesystem::path& parent);
 
 // The parent EngineOptions::work_dir names: itself, or the system's temporary directory.

@@ -7,6 +7,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <iostream>
@@ -19,6 +20,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/io/point_file.h"
+#include "core/pipeline/engine.h"
 #include "tests/support/models.h"
 #include "tests/support/test_support.h"
 
@@ -213,7 +215,7 @@ TEST_F(EngineFlagsTest, AKilledRunsDirectoryIsSweptByTheNextRunAndALiveOnesIsNot
   const std::string prefix = "pcm-";
   PcmProcess killed(dir_, {"simplify", medium_, dir_.File("never.ply"), "--memory-limit", "64M",
                            "--threads", "1", "--work-dir", work.string()});
-  const std::string own = prefix + std::to_string(killed.pid()) + "-";
+  const std::string own = prefix + HostTag() + "-" + std::to_string(killed.pid()) + "-";
   // Wait for its job directory, and for tiles in it.
   fs::path stale;
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
@@ -231,16 +233,28 @@ TEST_F(EngineFlagsTest, AKilledRunsDirectoryIsSweptByTheNextRunAndALiveOnesIsNot
   killed.Kill();
   ASSERT_TRUE(fs::exists(stale)) << "a killed run cannot have removed its directory";
 
-  // A directory named after a live process (this one) is not a leftover.
-  const fs::path live = work / (prefix + std::to_string(getpid()) + "-abcdef");
+  // A directory named after a live process (this one) is not a leftover, nor is one of another
+  // host (a replica sharing the directory), whatever its pid; a gone pid of this host is.
+  const fs::path live = work / (prefix + HostTag() + "-" + std::to_string(getpid()) + "-abcdef");
   fs::create_directories(live);
   testing::WriteFile((live / "tile-0").string(), "in use");
+  constexpr const char* kNoSuchPid = "2147483647";  // above any pid_max
+  const fs::path other_host = work / (prefix + "other.host-" + kNoSuchPid + "-abcdef");
+  fs::create_directories(other_host);
+  const fs::path gone = work / (prefix + HostTag() + "-" + kNoSuchPid + "-abcdef");
+  fs::create_directories(gone);
   Outcome next = Pcm(dir_, {"simplify", testing::DataPath("kitten.xyz"), dir_.File("kitten.ply"),
                             "--work-dir", work.string()});
   ASSERT_EQ(next.exit_code, 0) << next.err;
   EXPECT_FALSE(fs::exists(stale)) << stale << " was not swept";
   EXPECT_TRUE(fs::exists(live / "tile-0")) << "a live process's directory was swept";
-  EXPECT_EQ(JobDirs(work), std::vector<std::string>{live.filename().string()});
+  EXPECT_FALSE(fs::exists(gone)) << gone << " was not swept";
+  EXPECT_TRUE(fs::exists(other_host)) << "another host's directory was swept";
+  std::vector<std::string> left = {live.filename().string(), other_host.filename().string()};
+  std::sort(left.begin(), left.end());
+  std::vector<std::string> dirs = JobDirs(work);
+  std::sort(dirs.begin(), dirs.end());
+  EXPECT_EQ(dirs, left);
 }
 
 TEST_F(EngineFlagsTest, AWorkDirThatCannotBeUsedIsNamed) {

@@ -16,6 +16,7 @@
 #include <gtest/gtest.h>
 
 #include "core/io/point_file.h"
+#include "core/pipeline/engine.h"
 #include "tests/server/server_fixture.h"
 #include "tests/support/models.h"
 
@@ -119,7 +120,8 @@ bool WaitForEntries(const std::filesystem::path& dir, size_t n, double seconds) 
 TEST(ServeProcessTest, SigtermCancelsAStalledJobAfterTheDrainTimeoutAndExitsCleanly) {
   ScratchDir dir;
   const std::filesystem::path work = dir.path() / "work";
-  std::filesystem::create_directories(work / "job-7-1");  // left by an earlier process: swept
+  // Left by an earlier process of this host (its pid is above any pid_max): swept.
+  std::filesystem::create_directories(work / ("job-" + HostTag() + "-2147483647-1"));
   ServeProcess serve(work.string(), {"--drain-timeout", "0.5"});
   ASSERT_FALSE(serve.address().empty()) << "pcm serve did not print its address";
   ASSERT_TRUE(WaitForEntries(work, 0, 2.0)) << "the stale job dir was not swept";
@@ -300,10 +302,14 @@ TEST(ServeProcessTest, ANewServerSweepsTheTilesOfAKilledOne) {
   EXPECT_FALSE(job.get().ok()) << "the job cannot have finished on a killed server";
   ASSERT_TRUE(std::filesystem::exists(tiled[0])) << "nothing left to sweep";
 
+  // A replica on another host sharing the work dir: its job is not this server's to sweep.
+  const std::filesystem::path replica = work / "job-other.host-2147483647-1";
+  std::filesystem::create_directories(replica);
   ServeProcess next(work.string(), kSmallMemory);
   ASSERT_FALSE(next.address().empty());
   EXPECT_FALSE(std::filesystem::exists(tiled[0])) << tiled[0] << " was not swept at start";
-  EXPECT_EQ(Entries(work), 0u);
+  EXPECT_TRUE(std::filesystem::exists(replica)) << "another host's job was swept";
+  EXPECT_EQ(Entries(work), 1u);
 }
 
 TEST(ServeProcessTest, AJobThatRunsOutOfDiskFailsAndTheServerServesTheNext) {
