@@ -57,18 +57,6 @@ int Fail(const Status& status) {
   return 1;
 }
 
-// The points of a cloud file: its header's count, else counted by reading it through.
-Result<uint64_t> PointsIn(const std::string& path) {
-  PCM_ASSIGN_OR_RETURN(std::unique_ptr<PointSource> source, OpenPointFile(path));
-  if (const auto declared = source->info().point_count) return *declared;
-  uint64_t points = 0;
-  while (true) {
-    PCM_ASSIGN_OR_RETURN(const PointBatch chunk, source->Next());
-    if (chunk.empty()) return points;
-    points += chunk.size();
-  }
-}
-
 void AddSimplifyFlags(CLI::App& cmd, auto& a) {
   cmd.add_option("input", a.input, "Dense cloud: PLY, XYZ or OFF")->required();
   cmd.add_option("output", a.output, "Compact cloud to write (binary PLY)")->required();
@@ -148,21 +136,21 @@ int RunSimplify(auto& a) {
   }
 #endif
   const EngineOptions engine = PrepareLocalEngine(a.engine);
+  SimplifyStats stats;  // the job's, for the report
   const int code = RunLocalJob(
       "simplify", a.input, a.output, ReadOptions{.read_normals = false}, a.json, a.threads,
       [&](PointSource& source, const SinkFactory& sink, const JobContext& context) {
-        return RunSimplifyJob(source, sink, a.options, context, engine);
+        auto summary = RunSimplifyJob(source, sink, a.options, context, engine);
+        if (summary.ok()) stats = summary->stats;
+        return summary;
       },
       SummaryJson, SummaryText);
   if (code != 0) return code;
   if (a.report) {
     // The comparison holds both clouds whole: a limit that cannot hold them refuses it, with the
     // output written.
-    auto original_points = PointsIn(a.input);
-    if (!original_points.ok()) return Fail(original_points.status());
-    auto compact_points = PointsIn(a.output);
-    if (!compact_points.ok()) return Fail(compact_points.status());
-    if (Status fits = CheckComparisonFits(engine, *original_points, *compact_points); !fits.ok()) {
+    if (Status fits = CheckComparisonFits(engine, stats.input_points, stats.output_points);
+        !fits.ok()) {
       return Fail(fits.WithContext("--report (" + a.output + " is written; `pcm compare " +
                                    a.input + " " + a.output + "` compares them without a limit)"));
     }
