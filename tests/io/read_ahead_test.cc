@@ -81,10 +81,12 @@ TEST(ReadAheadTest, ReadsAtMostDepthChunksAheadAndStopsWhenLeftEarly) {
     ReadAhead ahead(source, 3);
     ASSERT_TRUE(ahead.Next().ok());
     // The reader fills its 3 places and reads one more, which it holds until a place frees.
-    for (int wait = 0; wait < 200 && source.read() < 5; ++wait) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+    while (source.read() < 5 && std::chrono::steady_clock::now() < deadline) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
     }
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    std::this_thread::sleep_for(
+        std::chrono::milliseconds(50));  // time to read too far, if it would
     EXPECT_EQ(source.read(), 5u);
   }  // destroyed with chunks ahead: the reader stops and is joined
   EXPECT_EQ(source.read(), 5u);

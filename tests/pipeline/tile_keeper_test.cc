@@ -5,7 +5,6 @@
 
 #include <gtest/gtest.h>
 
-#include <filesystem>
 #include <memory>
 #include <string>
 #include <utility>
@@ -14,8 +13,8 @@
 #include "core/geometry/box.h"
 #include "core/pipeline/tile_adapters.h"
 #include "core/tiles/tile_storage.h"
-#include "tests/pipeline/job_files.h"
 #include "tests/support/models.h"
+#include "tests/support/test_support.h"
 
 namespace pcm::simplify_internal {
 namespace {
@@ -23,19 +22,13 @@ namespace {
 class TileKeeperTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = std::filesystem::temp_directory_path() /
-           ("pcm-tile-keeper-" +
-            std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
-    std::filesystem::remove_all(dir_);
-    std::filesystem::create_directories(dir_);
     storage_ = LocalTileStorage();
-    scratch_ = std::make_unique<pipeline_internal::FileScratch>(*storage_, dir_);
+    scratch_ = std::make_unique<pipeline_internal::FileScratch>(*storage_, dir_.path());
     const auto model = pcm::testing::SampleModel("bunny.off", 20'000, 11);
     points_ = model.samples.points.Clone();
     root_ = Cube::Around(BoundingBox(points_.positions()), 1e-3);
     tree_ = Octree::Build(points_, root_, OctreeOptions{});
   }
-  void TearDown() override { std::filesystem::remove_all(dir_); }
 
   SortedTile Sorted() const {
     PointBatch positions;
@@ -61,7 +54,7 @@ class TileKeeperTest : public ::testing::Test {
     }
   }
 
-  std::filesystem::path dir_;
+  pcm::testing::ScratchDir dir_;
   std::unique_ptr<TileStorage> storage_;
   std::unique_ptr<pipeline_internal::FileScratch> scratch_;
   PointBatch points_;  // in leaf order
@@ -72,7 +65,7 @@ class TileKeeperTest : public ::testing::Test {
 TEST_F(TileKeeperTest, SortedTilesAndResultsComeBackAsTheyWere) {
   TileKeeper keeper(scratch_.get(), 3, root_);
   ASSERT_TRUE(keeper.PutSorted(2, Sorted()).ok());
-  EXPECT_GT(pcm::testing::EntriesIn(dir_), 0u);
+  EXPECT_GT(dir_.EntryCount(), 0u);
 
   const auto sorted = keeper.Sorted(2);
   ASSERT_TRUE(sorted.ok()) << sorted.status().ToString();
@@ -114,7 +107,7 @@ TEST_F(TileKeeperTest, SortedTilesAndResultsComeBackAsTheyWere) {
   EXPECT_TRUE((*back)->geometries.empty());
 
   keeper.Drop(2);
-  EXPECT_EQ(pcm::testing::EntriesIn(dir_), 0u);
+  EXPECT_EQ(dir_.EntryCount(), 0u);
 }
 
 TEST_F(TileKeeperTest, ABlobThatDoesNotHoldWhatWasWrittenIsDataLoss) {
