@@ -9,6 +9,7 @@
 
 #include "client/engine_flags.h"
 #include "client/local_job.h"
+#include "client/output_flags.h"
 #include "client/progress_bar.h"
 #include "client/refine_summary.h"
 #include "core/compare/compare_summary.h"
@@ -33,7 +34,8 @@ struct CloudCommands::RefineArgs {
   RefineOptions options;
   int threads = 0;
   bool json = false;
-  EngineFlags engine;  // --memory-limit, --work-dir: for a run in process only
+  EngineFlags engine;        // --memory-limit, --work-dir: for a run in process only
+  OutputFlags output_flags;  // --format, --precision, --normal-tolerance
 #ifdef PCM_NETWORK
   RemoteFlags remote;  // --server ADDR: run on a pcm server instead of in process
 #endif
@@ -75,12 +77,12 @@ int RunRefine(auto& a) {
 #ifdef PCM_NETWORK
   if (!a.remote.server.empty()) {
     if (Status s = CheckNoEngineFlagsWithServer(a.engine); !s.ok()) return Fail(s);
-    return RunRemoteRefine(a.input, a.output, options, a.threads, a.json, a.remote);
+    return RunRemoteRefine(a.input, a.output, a.output_flags, options, a.threads, a.json, a.remote);
   }
 #endif
   const EngineOptions engine = PrepareLocalEngine(a.engine);
   return RunLocalJob(
-      "refine", a.input, a.output, ReadOptions{}, a.json, a.threads,
+      "refine", a.input, a.output, a.output_flags, ReadOptions{}, a.json, a.threads,
       [&](PointSource& source, const SinkFactory& sink, const JobContext& context) {
         return RunRefineJob(source, sink, options, context, engine);
       },
@@ -167,9 +169,12 @@ CloudCommands::CloudCommands(CLI::App& app)
       render_args_(std::make_shared<RenderArgs>()) {
   RefineArgs& r = *refine_args_;
   refine_ = app.add_subcommand("refine", "Make a compact cloud dense again (Loop subdivision)");
-  refine_->add_option("input", r.input, "Compact cloud with normals (as pcm simplify writes)")
+  refine_
+      ->add_option("input", r.input,
+                   "Compact cloud with normals (as pcm simplify writes: PLY or .pcmz)")
       ->required();
-  refine_->add_option("output", r.output, "Dense cloud to write (binary PLY)")->required();
+  refine_->add_option("output", r.output, "Dense cloud to write (binary PLY, or .pcmz)")
+      ->required();
   auto* factor = refine_->add_option("--factor", r.factor, "Output = factor × input points");
   auto* target = refine_->add_option("--target-points", r.target_points, "Number of output points");
   auto* rate = refine_->add_option("--rate", r.rate,
@@ -184,6 +189,7 @@ CloudCommands::CloudCommands(CLI::App& app)
       ->capture_default_str();
   refine_->add_flag("--json", r.json, "Print the summary as JSON on stdout");
   AddEngineFlags(*refine_, r.engine);
+  AddOutputFlags(*refine_, r.output_flags);
 #ifdef PCM_NETWORK
   AddRemoteFlags(*refine_, r.remote, /*server_required=*/false);
 #endif

@@ -9,8 +9,10 @@
 #include <spdlog/spdlog.h>
 
 #include "client/cloud_commands.h"
+#include "client/codec_commands.h"
 #include "client/engine_flags.h"
 #include "client/local_job.h"
+#include "client/output_flags.h"
 #include "client/progress_bar.h"
 #ifdef PCM_NETWORK
 #include "client/remote_commands.h"
@@ -18,6 +20,7 @@
 #include "client/summary.h"
 #include "core/geometry/box.h"
 #include "core/io/mesh_file.h"
+#include "core/io/pcmz_file.h"
 #include "core/io/point_file.h"
 #include "core/pipeline/engine.h"
 #include "core/pipeline/simplify_job.h"
@@ -32,8 +35,9 @@ struct Commands::SimplifyArgs {
   bool no_plane_fit = false;
   int threads = 0;
   bool json = false;
-  bool report = false;  // --report: compare the compact cloud with its input afterwards
-  EngineFlags engine;   // --memory-limit, --work-dir: for a run in process only
+  bool report = false;       // --report: compare the compact cloud with its input afterwards
+  EngineFlags engine;        // --memory-limit, --work-dir: for a run in process only
+  OutputFlags output_flags;  // --format, --precision, --normal-tolerance
 #ifdef PCM_NETWORK
   RemoteFlags remote;  // --server ADDR: run on a pcm server instead of in process
 #endif
@@ -59,7 +63,7 @@ int Fail(const Status& status) {
 
 void AddSimplifyFlags(CLI::App& cmd, auto& a) {
   cmd.add_option("input", a.input, "Dense cloud: PLY, XYZ or OFF")->required();
-  cmd.add_option("output", a.output, "Compact cloud to write (binary PLY)")->required();
+  cmd.add_option("output", a.output, "Compact cloud to write (binary PLY, or .pcmz)")->required();
   auto* rate =
       cmd.add_option("--rate", a.options.rate, "Compaction rate in (0, 1]: output / input points")
           ->capture_default_str();
@@ -90,6 +94,7 @@ void AddSimplifyFlags(CLI::App& cmd, auto& a) {
   cmd.add_flag("--report", a.report,
                "Then compare the compact cloud with the input (as pcm compare does)");
   AddEngineFlags(cmd, a.engine);
+  AddOutputFlags(cmd, a.output_flags);
 }
 
 }  // namespace
@@ -111,9 +116,10 @@ Commands::Commands(CLI::App& app)
   sample_->add_option("--seed", sample_args_->seed, "Seed")->capture_default_str();
 
   info_ = app.add_subcommand("info", "Format, point count, attributes and bounding box of a cloud");
-  info_->add_option("file", info_args_->file, "Cloud: PLY, XYZ or OFF")->required();
+  info_->add_option("file", info_args_->file, "Cloud: PLY, XYZ, OFF or .pcmz")->required();
   info_->add_flag("--json", info_args_->json, "Print as JSON");
   cloud_commands_ = std::make_shared<CloudCommands>(app);
+  codec_commands_ = std::make_shared<CodecCommands>(app);
 #ifdef PCM_NETWORK
   service_commands_ = std::make_shared<ServiceCommands>(app);
 #else
@@ -132,13 +138,15 @@ int RunSimplify(auto& a) {
 #ifdef PCM_NETWORK
   if (!a.remote.server.empty()) {
     if (Status s = CheckNoEngineFlagsWithServer(a.engine); !s.ok()) return Fail(s);
-    return RunRemoteSimplify(a.input, a.output, a.options, a.threads, a.json, a.remote);
+    return RunRemoteSimplify(a.input, a.output, a.output_flags, a.options, a.threads, a.json,
+                             a.remote);
   }
 #endif
   const EngineOptions engine = PrepareLocalEngine(a.engine);
   SimplifyStats stats;  // the job's, for the report
   const int code = RunLocalJob(
-      "simplify", a.input, a.output, ReadOptions{.read_normals = false}, a.json, a.threads,
+      "simplify", a.input, a.output, a.output_flags, ReadOptions{.read_normals = false}, a.json,
+      a.threads,
       [&](PointSource& source, const SinkFactory& sink, const JobContext& context) {
         auto summary = RunSimplifyJob(source, sink, a.options, context, engine);
         if (summary.ok()) stats = summary->stats;
@@ -192,6 +200,12 @@ int RunSample(const auto& a) {
   return 0;
 }
 
+// What `pcm info` adds for a .pcmz file: the codec's fields.
+struct PcmzFacts {
+  codec::PcmzHeader header;
+  uint64_t bytes = 0;
+};
+
 int RunInfo(const auto& a) {
   auto source = OpenPointFile(a.file);
   if (!source.ok()) return Fail(source.status());
@@ -204,6 +218,12 @@ int RunInfo(const auto& a) {
     if (chunk->empty()) break;
     box.Extend(BoundingBox(chunk->positions()));
     count += chunk->size();
+  }
+  std::optional<PcmzFacts> pcmz;
+  if (info.format.starts_with("pcmz")) {
+    auto file = OpenPcmzFile(a.file);
+    if (!file.ok()) return Fail(file.status());
+    pcmz = PcmzFacts{(*file)->header(), (*file)->file_bytes()};
   }
   std::string attributes = "x y z";
   if (info.attributes.normals) attributes += ", normals";
@@ -218,6 +238,20 @@ int RunInfo(const auto& a) {
                         {"bbox_max", {box.max.x(), box.max.y(), box.max.z()}},
                         {"diagonal", box.Diagonal()},
                         {"comments", info.comments}};
+    if (pcmz) {
+      const codec::PcmzHeader& h = pcmz->header;
+      j["pcmz"] = {{"version", h.version},
+                   {"bytes", pcmz->bytes},
+                   {"bits_per_point", 8.0 * pcmz->bytes / count},
+                   {"step", h.format.step},
+                   {"normal_tolerance_degrees", h.format.normals.tolerance_degrees},
+                   {"original_points", h.original_points},
+                   {"block_points", h.max_block_points},
+                   {"origin", {h.origin.x(), h.origin.y(), h.origin.z()}}};
+      if (h.original_points > 0) {
+        j["pcmz"]["bits_per_original_point"] = 8.0 * pcmz->bytes / h.original_points;
+      }
+    }
     std::cout << j.dump(2) << "\n";
     return 0;
   }
@@ -227,6 +261,23 @@ int RunInfo(const auto& a) {
                    "  bbox min    {:.6g} {:.6g} {:.6g}\n  bbox max    {:.6g} {:.6g} {:.6g}\n",
                    box.min.x(), box.min.y(), box.min.z(), box.max.x(), box.max.y(), box.max.z())
             << fmt::format("  diagonal    {:.6g}\n", box.Diagonal());
+  if (pcmz) {
+    const codec::PcmzHeader& h = pcmz->header;
+    std::cout << fmt::format("  size        {} bytes, {:.3f} bits a point\n", pcmz->bytes,
+                             8.0 * pcmz->bytes / count);
+    if (h.original_points > 0) {
+      std::cout << fmt::format("  original    {} points ({:.3f} bits an original point)\n",
+                               h.original_points, 8.0 * pcmz->bytes / h.original_points);
+    }
+    std::cout << fmt::format("  grid step   {:.6g}\n", h.format.step);
+    if (h.format.planes.normals) {
+      std::cout << fmt::format("  normals     within {:g}°\n", h.format.normals.tolerance_degrees);
+    }
+    if (h.origin != Vec3d::Zero()) {
+      std::cout << fmt::format("  origin      {:.17g} {:.17g} {:.17g}\n", h.origin.x(),
+                               h.origin.y(), h.origin.z());
+    }
+  }
   for (const std::string& c : info.comments) std::cout << "  comment     " << c << "\n";
   return 0;
 }
@@ -238,6 +289,7 @@ int Commands::RunSelected() {
   if (sample_->parsed()) return RunSample(*sample_args_);
   if (info_->parsed()) return RunInfo(*info_args_);
   if (cloud_commands_->selected()) return cloud_commands_->Run();
+  if (codec_commands_->selected()) return codec_commands_->Run();
 #ifdef PCM_NETWORK
   if (service_commands_->selected()) return service_commands_->Run();
 #endif

@@ -7,6 +7,7 @@ namespace pcm::client {
 
 class ServiceCommands;  // client/remote_commands.h
 class CloudCommands;    // client/cloud_commands.h
+class CodecCommands;    // client/codec_commands.h
 
 // Adds the subcommands to `app`; after parsing, RunSelected runs the chosen one and returns the
 // process exit code (0 success, 1 failure with a message on stderr).
@@ -27,6 +28,7 @@ class Commands {
   std::shared_ptr<InfoArgs> info_args_;
   std::shared_ptr<ServiceCommands> service_commands_;  // serve, health
   std::shared_ptr<CloudCommands> cloud_commands_;      // refine, compare, render
+  std::shared_ptr<CodecCommands> codec_commands_;      // encode, decode
 };
 
 }  // namespace pcm::client

@@ -1,5 +1,5 @@
-// How the CLI runs a job in process: open the input, show progress, write the output as binary
-// PLY, print the summary. Shared by `pcm simplify` and `pcm refine`.
+// How the CLI runs a job in process: open the input, show progress, write the output (binary PLY
+// or .pcmz), print the summary. Shared by `pcm simplify` and `pcm refine`.
 #pragma once
 
 #include <unistd.h>
@@ -14,21 +14,13 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include "client/output_flags.h"
 #include "client/progress_bar.h"
 #include "core/base/status.h"
 #include "core/io/point_file.h"
 #include "core/pipeline/job.h"
 
 namespace pcm::client {
-
-// The output every job command writes: binary PLY with normals and feature tags.
-inline SinkFactory PlySinkTo(const std::string& output) {
-  return [output](const OutputHeader& header) {
-    return OpenPlyWriter(
-        output,
-        PlyWriteOptions{{.normals = true, .features = true}, header.comments, header.origin});
-  };
-}
 
 // Whether `output` can be written, checked before a job starts rather than found when its result
 // is ready: its directory must exist and be writable, and it must not be a directory itself.
@@ -49,11 +41,17 @@ inline Status CheckOutputPath(const std::string& output) {
   return Status::Ok();
 }
 
-// Runs `run(source, sink factory, context)` on `input`, then prints its summary with `json_of`
-// or `text_of` and warns when the target was not reached. Returns the exit code.
+// Runs `run(source, sink factory, context)` on `input` into `output` as `output_flags` say, then
+// prints its summary with `json_of` or `text_of` and warns when the target was not reached.
+// Returns the exit code.
 template <typename Run, typename JsonOf, typename TextOf>
 int RunLocalJob(const char* command, const std::string& input, const std::string& output,
-                ReadOptions read, bool json, int threads, Run run, JsonOf json_of, TextOf text_of) {
+                const OutputFlags& output_flags, ReadOptions read, bool json, int threads, Run run,
+                JsonOf json_of, TextOf text_of) {
+  if (const Result<bool> pcmz = WritesPcmz(output, output_flags); !pcmz.ok()) {
+    spdlog::error("{}", pcmz.status().ToString());
+    return 1;
+  }
   auto source = OpenPointFile(input, read);
   if (!source.ok()) {
     spdlog::error("{}", source.status().ToString());
@@ -67,7 +65,7 @@ int RunLocalJob(const char* command, const std::string& input, const std::string
   JobContext context;
   context.threads = threads;
   context.on_progress = [&](const Progress& p) { bar.Update(p); };
-  auto summary = run(**source, PlySinkTo(output), context);
+  auto summary = run(**source, SinkTo(output, output_flags), context);
   if (!summary.ok()) {
     spdlog::error("{}", summary.status().WithContext(input).ToString());
     return 1;

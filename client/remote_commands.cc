@@ -55,16 +55,19 @@ namespace {
 // streams it; the summary is printed with `json_of` or `text_of`, plus the transfer figures.
 template <typename Call, typename JsonOf, typename TextOf>
 int RunRemoteJob(const char* command, const std::string& input, const std::string& output,
-                 ReadOptions read, bool json, const RemoteFlags& flags, Call call, JsonOf json_of,
-                 TextOf text_of) {
+                 const OutputFlags& output_flags, ReadOptions read, bool json,
+                 const RemoteFlags& flags, Call call, JsonOf json_of, TextOf text_of) {
   auto remote = ToRemoteOptions(flags);
   if (!remote.ok()) return Fail(remote.status());
+  if (const Result<bool> pcmz = WritesPcmz(output, output_flags); !pcmz.ok()) {
+    return Fail(pcmz.status());
+  }
   auto source = OpenPointFile(input, read);
   if (!source.ok()) return Fail(source.status());
   if (const Status writable = CheckOutputPath(output); !writable.ok()) return Fail(writable);
   ProgressBar bar(!json);
-  auto result =
-      call(*remote, **source, PlySinkTo(output), [&](const Progress& p) { bar.Update(p); });
+  auto result = call(*remote, **source, SinkTo(output, output_flags),
+                     [&](const Progress& p) { bar.Update(p); });
   if (!result.ok()) return Fail(result.status().WithContext(input));
   const TransferStats& t = result->transfer;
   if (json) {
@@ -88,10 +91,10 @@ int RunRemoteJob(const char* command, const std::string& input, const std::strin
 }  // namespace
 
 int RunRemoteSimplify(const std::string& input, const std::string& output,
-                      const SimplifyOptions& options, int threads, bool json,
-                      const RemoteFlags& flags) {
+                      const OutputFlags& output_flags, const SimplifyOptions& options, int threads,
+                      bool json, const RemoteFlags& flags) {
   return RunRemoteJob(
-      "simplify", input, output, ReadOptions{.read_normals = false}, json, flags,
+      "simplify", input, output, output_flags, ReadOptions{.read_normals = false}, json, flags,
       [&](const RemoteOptions& remote, PointSource& source, const SinkFactory& sink,
           const auto& progress) {
         return RemoteSimplify(remote, source, options, sink, progress, threads);
@@ -100,10 +103,10 @@ int RunRemoteSimplify(const std::string& input, const std::string& output,
 }
 
 int RunRemoteRefine(const std::string& input, const std::string& output,
-                    const RefineOptions& options, int threads, bool json,
-                    const RemoteFlags& flags) {
+                    const OutputFlags& output_flags, const RefineOptions& options, int threads,
+                    bool json, const RemoteFlags& flags) {
   return RunRemoteJob(
-      "refine", input, output, ReadOptions{}, json, flags,
+      "refine", input, output, output_flags, ReadOptions{}, json, flags,
       [&](const RemoteOptions& remote, PointSource& source, const SinkFactory& sink,
           const auto& progress) {
         return RemoteRefine(remote, source, options, sink, progress, threads);

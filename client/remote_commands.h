@@ -7,6 +7,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "client/output_flags.h"
 #include "core/compare/compare.h"
 #include "core/refine/refine.h"
 #include "core/simplify/simplify.h"
@@ -27,12 +28,13 @@ void AddRemoteFlags(CLI::App& command, RemoteFlags& flags, bool server_required)
 // writer as the local run; prints the same summary (JSON adds a "remote" object with the
 // transfer figures). Returns the exit code.
 int RunRemoteSimplify(const std::string& input, const std::string& output,
-                      const SimplifyOptions& options, int threads, bool json,
-                      const RemoteFlags& flags);
+                      const OutputFlags& output_flags, const SimplifyOptions& options, int threads,
+                      bool json, const RemoteFlags& flags);
 
 // `pcm refine IN OUT --server ADDR`, the same way.
 int RunRemoteRefine(const std::string& input, const std::string& output,
-                    const RefineOptions& options, int threads, bool json, const RemoteFlags& flags);
+                    const OutputFlags& output_flags, const RefineOptions& options, int threads,
+                    bool json, const RemoteFlags& flags);
 
 // `pcm compare ORIGINAL TEST --server ADDR`: streams both clouds (and the mesh, when not empty)
 // to the server and prints its report exactly as the local run prints it (JSON or text; only

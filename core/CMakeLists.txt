@@ -10,11 +10,15 @@ pcm_library(pcm_base SOURCES base/byte_size.cc base/job_context.cc base/prefault
             base/status.cc)
 pcm_library(pcm_geometry SOURCES geometry/point_batch.cc geometry/box.cc geometry/kd_tree.cc
             DEPS pcm_base Eigen3::Eigen nanoflann::nanoflann)
+pcm_library(pcm_codec SOURCES codec/block_codec.cc codec/crc32c.cc codec/geometry_coder.cc
+            codec/normal_coder.cc codec/pcmz_format.cc codec/pcmz_reader.cc codec/pcmz_stream.cc
+            codec/range_coder.cc
+            DEPS pcm_geometry)
 pcm_library(pcm_io SOURCES io/file_reader.cc io/format_detect.cc io/io_errors.cc io/mesh_file.cc
             io/mesh_ply.cc io/off_format.cc io/ply_header.cc io/ply_reader.cc io/ply_records.cc
-            io/ply_vertex_reader.cc io/ply_writer.cc io/point_file.cc io/read_ahead.cc
-            io/text_fields.cc io/text_readers.cc
-            DEPS pcm_geometry FastFloat::fast_float Threads::Threads)
+            io/ply_vertex_reader.cc io/ply_writer.cc io/output_file.cc io/pcmz_file.cc
+            io/point_file.cc io/read_ahead.cc io/text_fields.cc io/text_readers.cc
+            DEPS pcm_codec FastFloat::fast_float Threads::Threads)
 pcm_library(pcm_octree SOURCES octree/node_key.cc octree/octree.cc octree/octree_build.cc
             DEPS pcm_geometry TBB::tbb)
 pcm_library(pcm_tiles SOURCES tiles/spill_file.cc tiles/tile_files.cc tiles/tile_flow.cc

@@ -19,6 +19,7 @@ function(pcm_test name)
 endfunction()
 
 add_subdirectory(base)
+add_subdirectory(codec)
 add_subdirectory(io)
 add_subdirectory(octree)
 add_subdirectory(tiles)

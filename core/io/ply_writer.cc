@@ -6,23 +6,16 @@
 // rewritten in place with the real count and a correspondingly shorter padding; its length
 // never changes, and the file stays standard PLY. Readers drop the padding comment.
 //
-// Data goes through a 1 MiB buffer to "<path>.tmp-XXXXXX" (mkstemp) beside `path`, renamed onto
-// `path` at Commit. The destructor removes the temporary file unless committed.
-#include <fcntl.h>
-#include <sys/stat.h>
-#include <unistd.h>
-
+// Data goes through a 1 MiB buffer to an OutputFile, which appears under `path` at Commit.
 #include <algorithm>
 #include <bit>
-#include <cerrno>
 #include <cmath>
-#include <cstdio>
 #include <cstring>
 #include <optional>
 #include <vector>
 
-#include "core/io/file_reader.h"
 #include "core/io/io_errors.h"
+#include "core/io/output_file.h"
 #include "core/io/ply_header.h"
 #include "core/io/point_file.h"
 
@@ -30,8 +23,7 @@ namespace pcm {
 
 namespace {
 
-using io_internal::ErrnoError;
-using io_internal::UniqueFd;
+using io_internal::OutputFile;
 
 constexpr size_t kBufferSize = size_t{1} << 20;
 constexpr size_t kCountWidth = 20;  // digits of the largest uint64
@@ -54,10 +46,9 @@ inline uint8_t* PutDouble(uint8_t* out, double value) {
 
 class PlyWriter final : public PointSink {
  public:
-  PlyWriter(std::string path, std::string temp_path, UniqueFd fd, PlyWriteOptions options)
-      : path_(std::move(path)),
-        temp_path_(std::move(temp_path)),
-        fd_(std::move(fd)),
+  PlyWriter(std::unique_ptr<OutputFile> file, PlyWriteOptions options)
+      : path_(file->path()),
+        file_(std::move(file)),
         options_(std::move(options)),
         doubles_(options_.origin != Vec3d::Zero()),
         record_size_((doubles_ ? 24 : 12) + (options_.attributes.normals ? 12 : 0) +
@@ -68,37 +59,22 @@ class PlyWriter final : public PointSink {
     used_ = header.size();
   }
 
-  ~PlyWriter() override {
-    if (committed_) return;
-    fd_.Reset();
-    ::unlink(temp_path_.c_str());
-  }
-
   Status Write(const PointBatch& chunk) override;
   Status Commit() override;
 
  private:
   std::string Header(uint64_t count) const;
   Status CheckChunk(const PointBatch& chunk) const;
-  // Writes all of [data, data + size) at `offset`, or at the current position when nullopt.
-  Status WriteFully(const uint8_t* data, size_t size, std::optional<off_t> offset);
   Status Flush();
-  Status Fail(Status status) {
-    error_ = status;
-    return status;
-  }
 
   std::string path_;
-  std::string temp_path_;
-  UniqueFd fd_;
+  std::unique_ptr<OutputFile> file_;
   PlyWriteOptions options_;
   bool doubles_;  // positions as double x y z: origin + offset
   size_t record_size_;
   std::vector<uint8_t> buffer_;  // kBufferSize bytes (more only for a huge header)
   size_t used_ = 0;
   uint64_t count_ = 0;
-  bool committed_ = false;
-  std::optional<Status> error_;
 };
 
 std::string PlyWriter::Header(uint64_t count) const {
@@ -135,8 +111,8 @@ Status PlyWriter::CheckChunk(const PointBatch& chunk) const {
 }
 
 Status PlyWriter::Write(const PointBatch& chunk) {
-  if (error_.has_value()) return *error_;
-  if (committed_) return FailedPreconditionError(path_ + ": Write after Commit");
+  if (file_->error().has_value()) return *file_->error();
+  if (file_->committed()) return FailedPreconditionError(path_ + ": Write after Commit");
   PCM_RETURN_IF_ERROR(CheckChunk(chunk));
   std::span<const Vec3f> positions = chunk.positions();
   std::span<const Vec3f> normals = chunk.normals();
@@ -161,42 +137,20 @@ Status PlyWriter::Write(const PointBatch& chunk) {
   return Status::Ok();
 }
 
-Status PlyWriter::WriteFully(const uint8_t* data, size_t size, std::optional<off_t> offset) {
-  size_t done = 0;
-  while (done < size) {
-    ssize_t n = offset.has_value()
-                    ? ::pwrite(fd_.get(), data + done, size - done, *offset + off_t(done))
-                    : ::write(fd_.get(), data + done, size - done);
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      return Fail(ErrnoError(path_, "cannot write (temporary file " + temp_path_ + ")", errno));
-    }
-    done += static_cast<size_t>(n);
-  }
-  return Status::Ok();
-}
-
 Status PlyWriter::Flush() {
-  Status status = WriteFully(buffer_.data(), used_, std::nullopt);
+  Status status = file_->Write(buffer_.data(), used_);
   used_ = 0;
   return status;
 }
 
 Status PlyWriter::Commit() {
-  if (error_.has_value()) return *error_;
-  if (committed_) return FailedPreconditionError(path_ + ": second Commit");
+  if (file_->error().has_value()) return *file_->error();
+  if (file_->committed()) return FailedPreconditionError(path_ + ": second Commit");
   PCM_RETURN_IF_ERROR(Flush());
   std::string header = Header(count_);
   PCM_RETURN_IF_ERROR(
-      WriteFully(reinterpret_cast<const uint8_t*>(header.data()), header.size(), off_t{0}));
-  if (int error = fd_.Reset(); error != 0) {
-    return Fail(ErrnoError(path_, "cannot close (temporary file " + temp_path_ + ")", error));
-  }
-  if (::rename(temp_path_.c_str(), path_.c_str()) != 0) {
-    return Fail(ErrnoError(path_, "cannot rename " + temp_path_ + " onto it", errno));
-  }
-  committed_ = true;
-  return Status::Ok();
+      file_->Write(reinterpret_cast<const uint8_t*>(header.data()), header.size(), off_t{0}));
+  return file_->Commit();
 }
 
 }  // namespace
@@ -209,13 +163,8 @@ Result<std::unique_ptr<PointSink>> OpenPlyWriter(const std::string& path,
                                   " contains a line break (one line per comment)");
     }
   }
-  std::string temp_path = path + ".tmp-XXXXXX";
-  UniqueFd fd(::mkostemp(temp_path.data(), O_CLOEXEC));
-  if (!fd.valid()) return ErrnoError(path, "cannot create temporary file " + temp_path, errno);
-  // mkstemp creates the file 0600; a finished cloud is an ordinary file.
-  (void)::fchmod(fd.get(), 0644);
-  return std::unique_ptr<PointSink>(
-      std::make_unique<PlyWriter>(path, std::move(temp_path), std::move(fd), options));
+  PCM_ASSIGN_OR_RETURN(std::unique_ptr<OutputFile> file, OutputFile::Create(path));
+  return std::unique_ptr<PointSink>(std::make_unique<PlyWriter>(std::move(file), options));
 }
 
 }  // namespace pcm

@@ -22,7 +22,9 @@ Result<PointFormat> DetectFormat(FileReader& file) {
   std::string_view start(reinterpret_cast<const char*>(file.data()), file.available());
   if (io_internal::HasPlyMagic(start)) return PointFormat::kPly;
   if (io_internal::HasOffMagic(start)) return PointFormat::kOff;
+  if (start.substr(0, 4) == "PCMZ") return PointFormat::kPcmz;
   std::string extension = io_internal::LowerExtension(file.path());
+  if (extension == ".pcmz") return PointFormat::kPcmz;
   if (extension == ".ply") return PointFormat::kPly;
   if (extension == ".off") return PointFormat::kOff;
   if (extension == ".xyz" || extension == ".txt" || extension == ".pts" || extension == ".csv") {
@@ -31,7 +33,7 @@ Result<PointFormat> DetectFormat(FileReader& file) {
   return io_internal::FileError(file.path(),
                                 "unknown format: no 'ply' or 'OFF' magic and extension " +
                                     io_internal::Quote(extension) +
-                                    " is not one of .ply .off .xyz .txt .pts .csv");
+                                    " is not one of .ply .off .xyz .txt .pts .csv .pcmz");
 }
 
 }  // namespace
@@ -50,6 +52,11 @@ Result<std::unique_ptr<PointSource>> OpenPointFile(const std::string& path,
       return io_internal::OpenPlySource(std::move(file), options);
     case PointFormat::kOff:
       return io_internal::OpenOffSource(std::move(file), options);
+    case PointFormat::kPcmz: {
+      PCM_ASSIGN_OR_RETURN(std::unique_ptr<PcmzFileSource> source,
+                           io_internal::OpenPcmzSource(std::move(file), options));
+      return std::unique_ptr<PointSource>(std::move(source));
+    }
     case PointFormat::kXyz:
     case PointFormat::kAuto:
       break;

@@ -1,5 +1,5 @@
-// Point cloud files: PLY (ascii, binary little/big endian), XYZ text and OFF, read in chunks and
-// written as binary little-endian PLY.
+// Point cloud files: PLY (ascii, binary little/big endian), XYZ text, OFF and .pcmz (pcm's
+// bitstream, core/io/pcmz_file.h), read in chunks; written as binary little-endian PLY or .pcmz.
 #pragma once
 
 #include <memory>
@@ -11,10 +11,11 @@
 
 namespace pcm {
 
-enum class PointFormat { kAuto, kPly, kXyz, kOff };
+enum class PointFormat { kAuto, kPly, kXyz, kOff, kPcmz };
 
 struct ReadOptions {
-  PointFormat format = PointFormat::kAuto;  // kAuto: by magic ("ply", "OFF"), else by extension
+  PointFormat format = PointFormat::kAuto;  // kAuto: by magic ("ply", "OFF", "PCMZ"), else by
+                                            // extension
   size_t chunk_points = 64 * 1024;          // points per Next() chunk
   bool read_normals = true;                 // false: skip nx ny nz even when present (saves memory)
 };
@@ -30,7 +31,8 @@ struct ReadOptions {
 // ascii PLY has one record per line (blank lines allowed). XYZ: 3 or 6 columns, fixed by the
 // first data line. OFF: the vertices of an "OFF" file, or with normals of an "NOFF" file.
 // Trailing data is detected only when `vertex` is the last element (OFF: when there are no
-// faces). The file is read through a 1 MiB buffer, never whole; chunk_points 0 counts as 1.
+// faces). .pcmz: a block a chunk, whatever chunk_points says. The file is read through a 1 MiB
+// buffer, never whole; chunk_points 0 counts as 1.
 Result<std::unique_ptr<PointSource>> OpenPointFile(const std::string& path,
                                                    const ReadOptions& options = {});
 

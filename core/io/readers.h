@@ -7,6 +7,7 @@
 
 #include "core/base/status.h"
 #include "core/io/file_reader.h"
+#include "core/io/pcmz_file.h"
 #include "core/io/point_file.h"
 #include "core/io/point_stream.h"
 
@@ -38,5 +39,8 @@ Result<std::unique_ptr<PointSource>> OpenXyzSource(std::unique_ptr<FileReader> f
                                                    const ReadOptions& options);
 Result<std::unique_ptr<PointSource>> OpenOffSource(std::unique_ptr<FileReader> file,
                                                    const ReadOptions& options);
+// Blocks are the chunks: options.chunk_points does not apply.
+Result<std::unique_ptr<PcmzFileSource>> OpenPcmzSource(std::unique_ptr<FileReader> file,
+                                                       const ReadOptions& options);
 
 }  // namespace pcm::io_internal

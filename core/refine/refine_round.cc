@@ -259,6 +259,10 @@ Cloud CloudOf(const RoundView& view) { return {view.positions, view.normals, vie
 
 }  // namespace
 
+namespace {
+constexpr float kUnitToFloatPrecision = 1e-4f;
+}  // namespace
+
 Status PrepareCloud(PointBatch& cloud) {
   if (!cloud.attributes().normals) {
     return FailedPreconditionError(
@@ -273,10 +277,19 @@ Status PrepareCloud(PointBatch& cloud) {
     }
     cloud = std::move(tagged);
   }
-  for (const Vec3f& n : cloud.normals()) {
-    if (!(std::abs(n.squaredNorm() - 1) < 1e-2f)) {
-      return InvalidArgumentError("the cloud's normals must be unit vectors");
+  for (size_t i = 0; i < cloud.size(); ++i) {
+    Vec3f& n = cloud.normals()[i];
+    const float length = n.norm();
+    if (!(std::abs(length - 1) <= kUnitNormalTolerance)) {
+      const Vec3f& p = cloud.positions()[i];
+      return InvalidArgumentError(
+          "the normal of the point at (" + std::to_string(p.x()) + ", " + std::to_string(p.y()) +
+          ", " + std::to_string(p.z()) + ") has length " + std::to_string(length) +
+          ": normals must be unit vectors (lengths within 5 % of 1 are renormalised)");
     }
+    // Unit to float precision stays as it is, so that preparing a cloud twice (each round of a
+    // tiled refinement) changes nothing.
+    if (std::abs(length - 1) > kUnitToFloatPrecision) n /= length;
   }
   return Status::Ok();
 }

@@ -40,8 +40,13 @@ struct RoundView {
   uint32_t EndOwnPoint() const;
 };
 
-// Makes `cloud` what a round reads: FAILED_PRECONDITION without normals, INVALID_ARGUMENT when a
-// normal is not a unit vector; missing feature tags become flat.
+// How far from 1 a normal's length may be and still be taken (and renormalised): other codecs'
+// 8-bit normals are about 1 % off.
+inline constexpr float kUnitNormalTolerance = 0.05f;
+
+// Makes `cloud` what a round reads: FAILED_PRECONDITION without normals; normals renormalised,
+// INVALID_ARGUMENT naming the point when one's length is more than kUnitNormalTolerance off 1;
+// missing feature tags become flat.
 Status PrepareCloud(PointBatch& cloud);
 
 // A point's local surface (LocalSurface::FromCoefficients), fitted once in the fan pass.

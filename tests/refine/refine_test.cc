@@ -108,6 +108,32 @@ TEST(RefineTest, BadInputIsRefusedWithTheReason) {
   EXPECT_EQ(ValidateRefineOptions(none).code(), StatusCode::kInvalidArgument);
 }
 
+// Other codecs' 8-bit normals are about 1 % off unit length: such normals are renormalised and
+// refine as the unit ones do; a normal further off is refused, naming the point.
+TEST(RefineTest, NormalsALittleOffUnitLengthAreRenormalisedAndTheRestRefused) {
+  RefineOptions options;
+  options.factor = 3;
+  PointBatch scaled = Sphere(3000, 4);
+  for (size_t i = 0; i < scaled.size(); ++i) scaled.normals()[i] *= i % 2 ? 1.02f : 0.97f;
+  auto unit = Refine(Sphere(3000, 4), options);
+  auto renormalised = Refine(std::move(scaled), options);
+  ASSERT_TRUE(unit.ok() && renormalised.ok()) << renormalised.status().ToString();
+  ASSERT_EQ(renormalised->points.size(), unit->points.size());
+  for (size_t i = 0; i < unit->points.size(); ++i) {
+    ASSERT_LT((renormalised->points.positions()[i] - unit->points.positions()[i]).norm(), 1e-5f)
+        << i;
+  }
+
+  PointBatch far_off = Sphere(3000, 4);
+  far_off.normals()[1234] *= 1.2f;
+  const Vec3f where = far_off.positions()[1234];
+  auto refused = Refine(std::move(far_off), options);
+  EXPECT_EQ(refused.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(refused.status().message().find(std::to_string(where.x())), std::string::npos)
+      << refused.status().ToString();
+  EXPECT_NE(refused.status().message().find("length 1.2"), std::string::npos);
+}
+
 TEST(RefineTest, ACloudWithoutNeighboursSaysItFellShort) {
   PointBatch lonely(Attributes{.normals = true, .features = true});
   // Two points facing each other: neither has a neighbour on its own side to make a fan with.

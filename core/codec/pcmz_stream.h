@@ -1,0 +1,126 @@
+// Writing and reading whole .pcmz streams (docs/pcmz-format.md): the encoder takes points in
+// chunks and hands out frames as blocks fill, so a server can send them as its tiles finish; the
+// reader takes bytes from any source and gives a block's points at a time, checking every frame
+// before it decodes it.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "core/base/status.h"
+#include "core/codec/pcmz_format.h"
+
+namespace pcm::codec {
+
+struct PcmzEncodeOptions {
+  Attributes planes;           // the planes to carry: normals, tags
+  std::optional<double> step;  // the grid step; unset: DerivedStep of the first block
+  double normal_tolerance_degrees = 5;
+  uint32_t block_points = 65536;  // points a block (1 .. kMaxBlockPoints)
+  Vec3d origin = Vec3d::Zero();
+  uint64_t original_points = 0;  // 0: not recorded
+  std::vector<std::string> comments;
+};
+
+// The points a block's grid step is derived from, and the share of their spacing it is.
+inline constexpr double kStepPerSpacing = 1.0 / 8;
+
+// The default grid step for a cloud whose first points are `positions`: kStepPerSpacing of the
+// median distance from a point to its nearest neighbour (over up to 4096 points spread through
+// them), rounded down to a power of two, and no finer than a float's resolution at the
+// points' largest coordinate. REQUIRES: not empty.
+double DerivedStep(std::span<const Vec3f> positions);
+
+// INVALID_ARGUMENT naming the option for values the format cannot hold.
+Status ValidateEncodeOptions(const PcmzEncodeOptions& options);
+
+class PcmzEncoder {
+ public:
+  // Receives the stream's bytes in order: the preamble and header with the first block, then a
+  // frame at a time. An error it returns stops the encoder and is returned by the call.
+  using Emit = std::function<Status(std::vector<uint8_t> bytes)>;
+
+  // REQUIRES: ValidateEncodeOptions(options) is OK.
+  PcmzEncoder(PcmzEncodeOptions options, Emit emit);
+
+  // Buffers `chunk` (which carries at least the planes; its normals need not be unit but must
+  // not be zero), coding each block as it fills. INVALID_ARGUMENT for a non-finite position or
+  // zero normal (naming the point's index in the stream), FAILED_PRECONDITION for a chunk
+  // lacking a plane.
+  Status Add(const PointBatch& chunk);
+  // Codes what is buffered, then the end frame. An empty stream still gets a header (with the
+  // step the options give, or 1).
+  Status Finish();
+
+  // The header as written; the step is known once the first block is coded.
+  const PcmzHeader& header() const { return header_; }
+  uint64_t points() const { return points_; }
+  uint64_t blocks() const { return blocks_; }
+  uint64_t bytes() const { return bytes_; }
+  double seconds_coding() const { return seconds_coding_; }
+
+ private:
+  Status Seal();
+  Status EmitBlock(const PointBatch& block);
+  Status Send(std::vector<uint8_t> bytes);
+
+  PcmzEncodeOptions options_;
+  Emit emit_;
+  PcmzHeader header_;
+  bool header_sent_ = false;
+  PointBatch pending_;
+  uint64_t points_ = 0, blocks_ = 0, bytes_ = 0, added_ = 0;
+  double seconds_coding_ = 0;
+  std::optional<Status> error_;
+};
+
+// Where a reader's bytes come from: a file, a stream of messages.
+class ByteSource {
+ public:
+  virtual ~ByteSource() = default;
+  // Fills `out` from the next bytes; returns how many it filled (fewer only at the end).
+  virtual Result<size_t> Read(std::span<uint8_t> out) = 0;
+};
+
+class PcmzReader {
+ public:
+  // Reads the preamble and the header. Errors say the byte offset and what was wrong.
+  static Result<std::unique_ptr<PcmzReader>> Open(std::unique_ptr<ByteSource> bytes);
+
+  const PcmzHeader& header() const { return header_; }
+  // The next block's points (positions as offsets from header().origin), or an empty batch once
+  // the end frame is read and the totals agree. Errors name the block and its byte offset: a
+  // stream cut short, a frame whose CRC fails, a payload that does not decode to its count, a
+  // count that lies. After an error the reader is finished.
+  Result<PointBatch> Next();
+
+  uint64_t blocks() const { return blocks_; }
+  uint64_t points() const { return points_; }
+  uint64_t bytes() const { return offset_; }
+  double seconds_decoding() const { return seconds_decoding_; }
+
+ private:
+  explicit PcmzReader(std::unique_ptr<ByteSource> bytes) : source_(std::move(bytes)) {}
+  struct Frame {
+    FrameHead head;
+    uint64_t offset;            // of its kind byte
+    std::vector<uint8_t> body;  // without the CRC
+  };
+  Result<Frame> ReadFrame();
+  Status Fill(std::span<uint8_t> out, const std::string& what);
+  Status Fail(Status status);
+
+  std::unique_ptr<ByteSource> source_;
+  PcmzHeader header_;
+  uint64_t offset_ = 0, blocks_ = 0, points_ = 0;
+  double seconds_decoding_ = 0;
+  bool ended_ = false;
+  std::optional<Status> error_;
+};
+
+}  // namespace pcm::codec

@@ -1,0 +1,51 @@
+// Private to core/io: an output file that appears under its name only when it is complete. Bytes
+// go to "<path>.tmp-XXXXXX" (mode 0644) beside `path`, renamed onto it by Commit; destroyed
+// without a Commit, the temporary file is removed. Not thread-safe.
+#pragma once
+
+#include <sys/types.h>
+
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "core/base/status.h"
+#include "core/io/file_reader.h"
+
+namespace pcm::io_internal {
+
+class OutputFile {
+ public:
+  static Result<std::unique_ptr<OutputFile>> Create(const std::string& path);
+  ~OutputFile();
+  OutputFile(const OutputFile&) = delete;
+  OutputFile& operator=(const OutputFile&) = delete;
+
+  const std::string& path() const { return path_; }
+  // Writes all of [data, data + size) at the end, or at `offset` when given. Failures name the
+  // path and strerror (RESOURCE_EXHAUSTED for a full disk); after one, every call returns it.
+  Status Write(const uint8_t* data, size_t size, std::optional<off_t> offset = std::nullopt);
+  // Closes the file and renames it onto its path.
+  Status Commit();
+  bool committed() const { return committed_; }
+  // The failure every call returns since one failed, if any.
+  const std::optional<Status>& error() const { return error_; }
+
+ private:
+  OutputFile(std::string path, std::string temp_path, UniqueFd fd)
+      : path_(std::move(path)), temp_path_(std::move(temp_path)), fd_(std::move(fd)) {}
+  Status Fail(Status status) {
+    error_ = status;
+    return status;
+  }
+
+  std::string path_;
+  std::string temp_path_;
+  UniqueFd fd_;
+  bool committed_ = false;
+  std::optional<Status> error_;
+};
+
+}  // namespace pcm::io_internal
