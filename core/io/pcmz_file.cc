@@ -101,7 +101,79 @@ class PcmzWriter final : public PcmzFileWriter {
   codec::PcmzEncoder encoder_;
 };
 
+// The bytes as they came, each piece checked, the header's count filled in at the end.
+class FrameWriter final : public PcmzFrameWriter {
+ public:
+  explicit FrameWriter(std::unique_ptr<OutputFile> file) : file_(std::move(file)) {}
+
+  Status Write(std::span<const uint8_t> piece) override {
+    if (error_) return *error_;
+    if (ended_) return Fail("data after the end frame");
+    std::span<const uint8_t> frame = piece;
+    if (bytes_ == 0) {
+      if (Status s = codec::CheckPreamble(piece); !s.ok()) return Fail(s.message());
+      frame = piece.subspan(codec::kPreambleSize);
+    }
+    if (frame.size() < codec::kFrameHeadSize + codec::kFrameTailSize) {
+      return Fail("a piece of " + std::to_string(piece.size()) + " bytes is not a whole frame");
+    }
+    Result<codec::FrameHead> head = codec::ParseFrameHead(frame, header_.max_block_points);
+    if (!head.ok()) return Fail(head.status().message());
+    if (frame.size() != codec::kFrameHeadSize + head->length + codec::kFrameTailSize) {
+      return Fail("a frame of " + std::to_string(head->length) + " bytes came in a piece of " +
+                  std::to_string(frame.size()));
+    }
+    if (Status crc = codec::CheckFrameCrc(frame); !crc.ok()) return Fail(crc.message());
+    const auto body = frame.subspan(codec::kFrameHeadSize, head->length);
+    const bool first = bytes_ == 0;
+    if ((head->kind == codec::FrameKind::kHeader) != first) {
+      return Fail(first ? "the stream does not start with its header" : "a second header");
+    }
+    if (first) {
+      Result<codec::PcmzHeader> header = codec::ParseHeaderBody(body);
+      if (!header.ok()) return Fail(header.status().message());
+      header_ = std::move(*header);
+    }
+    if (head->kind == codec::FrameKind::kEnd) {
+      Result<codec::EndTotals> totals = codec::ParseEndBody(body);
+      if (!totals.ok()) return Fail(totals.status().message());
+      header_.total_points = totals->total_points;
+      ended_ = true;
+    }
+    if (Status s = file_->Write(piece.data(), piece.size()); !s.ok()) return Fail(s.message());
+    bytes_ += piece.size();
+    return Status::Ok();
+  }
+
+  Status Commit() override {
+    if (error_) return *error_;
+    if (!ended_) return Fail("the stream ended before its end frame");
+    const std::vector<uint8_t> header = codec::HeaderBytes(header_);
+    PCM_RETURN_IF_ERROR(file_->Write(header.data(), header.size(), off_t{0}));
+    return file_->Commit();
+  }
+  uint64_t bytes() const override { return bytes_; }
+
+ private:
+  Status Fail(const std::string& message) {
+    error_ =
+        InvalidArgumentError(file_->path() + ": byte " + std::to_string(bytes_) + ": " + message);
+    return *error_;
+  }
+
+  std::unique_ptr<OutputFile> file_;
+  codec::PcmzHeader header_;
+  uint64_t bytes_ = 0;
+  bool ended_ = false;
+  std::optional<Status> error_;
+};
+
 }  // namespace
+
+Result<std::unique_ptr<PcmzFrameWriter>> PcmzFrameWriter::Open(const std::string& path) {
+  PCM_ASSIGN_OR_RETURN(std::unique_ptr<OutputFile> file, OutputFile::Create(path));
+  return std::unique_ptr<PcmzFrameWriter>(std::make_unique<FrameWriter>(std::move(file)));
+}
 
 uint64_t OriginalPointsIn(const std::vector<std::string>& comments) {
   constexpr std::string_view kKey = "pcm original_points ";

@@ -42,6 +42,20 @@ class PcmzFileWriter : public PointSink {
 Result<std::unique_ptr<PcmzFileWriter>> OpenPcmzWriter(const std::string& path,
                                                        const PcmzWriteOptions& options);
 
+// Writes a .pcmz stream that arrives coded, as a server sends it, to `path`: the same bytes
+// OpenPcmzWriter gives for the same points and options. Each Write takes one piece as
+// PcmzEncoder emits them (the preamble with the header, then a frame at a time), checked (its
+// CRC, its kind in order) before it is written. Commit needs the end frame, and fills the header's
+// point count in from it. The file appears only on Commit.
+class PcmzFrameWriter {
+ public:
+  static Result<std::unique_ptr<PcmzFrameWriter>> Open(const std::string& path);
+  virtual ~PcmzFrameWriter() = default;
+  virtual Status Write(std::span<const uint8_t> piece) = 0;
+  virtual Status Commit() = 0;
+  virtual uint64_t bytes() const = 0;
+};
+
 class PcmzFileSource : public PointSource {
  public:
   virtual const codec::PcmzHeader& header() const = 0;
