@@ -12,3 +12,22 @@ target_link_libraries(pcm_refine_bench PRIVATE nlohmann_json::nlohmann_json)
 target_compile_definitions(pcm_refine_bench PRIVATE PCM_BINARY="$<TARGET_FILE:pcm>"
                                                     PCM_TEST_DATA_DIR="${PCM_TEST_DATA_DIR}")
 add_dependencies(pcm_refine_bench pcm)
+
+# The codec benchmark: .pcmz against Draco (Debian: libdraco-dev), linked in process. Without
+# Draco it is not built.
+find_package(draco CONFIG QUIET)
+if(draco_FOUND)
+  add_executable(pcm_codec_bench codec_bench.cc codec_curves.cc codec_inputs.cc codec_speed.cc
+                 draco_codec.cc pcm_cli.cc bd_rate.cc bench_support.cc sampled_input.cc)
+  target_include_directories(pcm_codec_bench PRIVATE ${PROJECT_SOURCE_DIR})
+  target_link_libraries(pcm_codec_bench PRIVATE pcm_sampling pcm_io pcm_text draco::draco
+                        nlohmann_json::nlohmann_json)
+  target_compile_definitions(pcm_codec_bench PRIVATE PCM_BINARY="$<TARGET_FILE:pcm>"
+                                                     PCM_TEST_DATA_DIR="${PCM_TEST_DATA_DIR}")
+  add_dependencies(pcm_codec_bench pcm)
+else()
+  message(STATUS "Draco not found (libdraco-dev): pcm_codec_bench is not built")
+endif()
+
+# The benchmarks' pure parts, as a ctest test.
+pcm_test(bench_test SOURCES bd_rate_test.cc bd_rate.cc)

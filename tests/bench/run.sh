@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # The benchmark: builds pcm in Release, then runs tests/bench/simplify_bench.cc (simplify, in
 # process and through the server, then the tiled engine's scale series) and
-# tests/bench/refine_bench.cc (refine and compare) on the bunny. Prints tables with the figures.
+# tests/bench/refine_bench.cc (refine and compare) on the bunny, then tests/bench/codec_bench.cc
+# (the .pcmz codec's rate-distortion and speed against Draco on the bunny, fandisk and kitten at
+# 1 M points; it takes no arguments). Prints tables with the figures.
 #
 #   ./tests/bench/run.sh [POINTS...] [--scale POINTS,POINTS,...] [--scale-only]
 #
@@ -15,11 +17,13 @@
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
-cmake --build build --target pcm_bench pcm_refine_bench >/dev/null
+cmake --build build --target pcm_bench pcm_refine_bench pcm_codec_bench >/dev/null
 # Each exits non-zero when a job fails or a figure misses its target (pcm_bench: 1 and 2); run
-# both, then report that.
+# all, then report that.
 status=0
 build/tests/bench/pcm_bench "$@" || status=1
 echo
 build/tests/bench/pcm_refine_bench "$@" || status=1
+echo
+build/tests/bench/pcm_codec_bench || status=1
 exit "$status"
