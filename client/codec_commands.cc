@@ -190,8 +190,8 @@ CodecCommands::CodecCommands(CLI::App& app)
   encode_->add_option("input", e.input, "Cloud: PLY, XYZ, OFF or .pcmz")->required();
   encode_->add_option("output", e.output, ".pcmz file to write")->required();
   encode_->add_option("--precision", e.flags.precision,
-                      "Grid step positions are kept on, in the cloud's units (default: 1/8 of "
-                      "the point spacing, as a power of two)");
+                      "Grid step positions are kept on, in the cloud's units (default: 1/10 of "
+                      "the median point spacing)");
   encode_
       ->add_option("--normal-tolerance", e.flags.normal_tolerance,
                    "Largest angle, in degrees, between a stored normal and the true one")

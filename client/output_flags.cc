@@ -27,7 +27,7 @@ void AddOutputFlags(CLI::App& command, OutputFlags& flags) {
       ->capture_default_str();
   command.add_option("--precision", flags.precision,
                      ".pcmz: the grid step positions are kept on, in the cloud's units (default: "
-                     "1/8 of the point spacing, as a power of two)");
+                     "1/10 of the median point spacing)");
   command
       .add_option("--normal-tolerance", flags.normal_tolerance,
                   ".pcmz: the largest angle, in degrees, between a stored normal and the true one")
@@ -50,15 +50,13 @@ Result<bool> WritesPcmz(const std::string& output, const OutputFlags& flags) {
   return pcmz;
 }
 
+PcmzCoding PcmzCodingOf(const OutputFlags& flags) {
+  return {flags.precision, flags.normal_tolerance};
+}
+
 PcmzWriteOptions PcmzOptionsFor(const OutputFlags& flags, Attributes attributes,
                                 const OutputHeader& header) {
-  PcmzWriteOptions options;
-  options.attributes = attributes;
-  options.comments = header.comments;
-  options.origin = header.origin;
-  options.precision = flags.precision;
-  options.normal_tolerance_degrees = flags.normal_tolerance;
-  return options;
+  return PcmzWriteOptionsFor(PcmzCodingOf(flags), attributes, header.comments, header.origin);
 }
 
 SinkFactory SinkTo(const std::string& output, const OutputFlags& flags) {

@@ -16,7 +16,7 @@ namespace pcm::client {
 struct OutputFlags {
   std::string format = "auto";      // --format auto|ply|pcmz; auto: by the output's extension
   std::optional<double> precision;  // --precision: the .pcmz grid step, in the cloud's units
-  double normal_tolerance = 5;      // --normal-tolerance: degrees a .pcmz normal may be off
+  double normal_tolerance = 10;     // --normal-tolerance: degrees a .pcmz normal may be off
 };
 
 // Adds --format, --precision and --normal-tolerance.
@@ -26,7 +26,11 @@ void AddOutputFlags(CLI::App& command, OutputFlags& flags);
 // --precision or --normal-tolerance given for a PLY output.
 Result<bool> WritesPcmz(const std::string& output, const OutputFlags& flags);
 
-// The .pcmz writer's options for a cloud with `attributes` and the job's `header`.
+// The coding --precision and --normal-tolerance ask for.
+PcmzCoding PcmzCodingOf(const OutputFlags& flags);
+
+// The .pcmz writer's options for a cloud with `attributes` and the job's `header`
+// (PcmzWriteOptionsFor, as a server codes a job's output).
 PcmzWriteOptions PcmzOptionsFor(const OutputFlags& flags, Attributes attributes,
                                 const OutputHeader& header);
 

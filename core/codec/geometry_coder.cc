@@ -8,6 +8,7 @@
 #include <array>
 #include <string>
 
+#include "core/codec/direct_points.h"
 #include "core/codec/morton.h"
 
 namespace pcm::codec {
@@ -159,6 +160,7 @@ void EncodeGeometry(std::span<const uint64_t> codes, int depth, RangeEncoder& co
   std::vector<std::pair<uint32_t, uint32_t>> ranges{{0, uint32_t(voxels.size())}}, next_ranges;
   std::vector<uint8_t> occupancy;
   std::vector<uint32_t> first_child;
+  std::vector<std::pair<DirectCell, uint32_t>> direct;  // with the index of its voxel
   for (int level = 0; level < depth && !nodes.empty(); ++level) {
     const int below = 3 * (depth - level - 1);  // bits of a voxel code under a child
     occupancy.assign(nodes.size(), 0);
@@ -169,9 +171,7 @@ void EncodeGeometry(std::span<const uint64_t> codes, int depth, RangeEncoder& co
         const bool single = end - first == 1;
         coder.Encode(models.is_direct[nodes[n].lone_grandparent], single);
         if (single) {
-          for (int r = depth - level - 1; r >= 0; --r) {
-            coder.EncodeBypass(static_cast<uint32_t>(voxels[first] >> (3 * r)) & 7, 3);
-          }
+          direct.push_back({DirectCell{nodes[n].code, depth - level}, first});
           continue;
         }
       }
@@ -199,6 +199,15 @@ void EncodeGeometry(std::span<const uint64_t> codes, int depth, RangeEncoder& co
     ranges.swap(next_ranges);
     if (level == depth - 1) nodes.clear();
   }
+  std::sort(direct.begin(), direct.end(),
+            [](const auto& a, const auto& b) { return a.first.corner() < b.first.corner(); });
+  std::vector<DirectCell> cells(direct.size());
+  std::vector<uint64_t> direct_voxels(direct.size());
+  for (size_t i = 0; i < direct.size(); ++i) {
+    cells[i] = direct[i].first;
+    direct_voxels[i] = voxels[direct[i].second];
+  }
+  EncodeDirectPoints(cells, direct_voxels, coder);
   for (size_t v = 0; v < voxels.size(); ++v) {
     coder.Encode(models.more_than_one[Fullness(voxel_fullness[v])], voxel_counts[v] > 1);
     if (voxel_counts[v] > 1) models.extra.Encode(coder, voxel_counts[v] - 2);
@@ -211,6 +220,7 @@ Result<std::vector<uint64_t>> DecodeGeometry(RangeDecoder& coder, int depth, uin
   std::vector<uint32_t> first_child;
   // Voxels with how full their parent was (8 for direct ones), sorted at the end.
   std::vector<std::pair<uint64_t, uint8_t>> voxels;
+  std::vector<DirectCell> direct;
   Models models;
   if (depth == 0) voxels.push_back({0, 8});
   for (int level = 0; level < depth && !nodes.empty(); ++level) {
@@ -220,15 +230,13 @@ Result<std::vector<uint64_t>> DecodeGeometry(RangeDecoder& coder, int depth, uin
       const Node& node = nodes[n];
       if (DirectEligible(node, level, depth) &&
           coder.Decode(models.is_direct[node.lone_grandparent])) {
-        uint64_t code = node.code;
-        for (int r = depth - level - 1; r >= 0; --r) code = code << 3 | coder.DecodeBypass(3);
-        voxels.push_back({code, 8});
+        direct.push_back({node.code, depth - level});
       } else {
         occupancy[n] = CodeOccupancy(models.occupancy, node,
                                      [&](BitModel& model, int) { return coder.Decode(model); });
         open += kPopcount[occupancy[n]];
       }
-      if (voxels.size() + open + (nodes.size() - n - 1) > point_count) {
+      if (voxels.size() + direct.size() + open + (nodes.size() - n - 1) > point_count) {
         return InvalidArgumentError("geometry: octree level " + std::to_string(level + 1) +
                                     " has more occupied cells than the block's " +
                                     std::to_string(point_count) + " points");
@@ -251,6 +259,9 @@ Result<std::vector<uint64_t>> DecodeGeometry(RangeDecoder& coder, int depth, uin
       }
     }
   }
+  std::sort(direct.begin(), direct.end(),
+            [](const DirectCell& a, const DirectCell& b) { return a.corner() < b.corner(); });
+  for (uint64_t voxel : DecodeDirectPoints(direct, coder)) voxels.push_back({voxel, 8});
   std::sort(voxels.begin(), voxels.end());
   std::vector<uint64_t> codes;
   codes.reserve(point_count);

@@ -21,8 +21,8 @@
 namespace pcm::codec {
 
 struct NormalCoding {
-  double tolerance_degrees = 5;  // the largest angle between a decoded normal and the true one
-  int bits = 8;                  // octahedral cell bits an axis of explicit normals (4..16)
+  double tolerance_degrees = 10;  // the largest angle between a decoded normal and the true one
+  int bits = 8;                   // octahedral cell bits an axis of explicit normals (4..16)
 };
 
 // The octahedral bits an axis that keep explicit normals well within `tolerance_degrees`

@@ -40,7 +40,7 @@ double DerivedStep(std::span<const Vec3f> positions) {
   }
   if (spacing.empty()) return std::max(finest, 1.0 / 1024);
   std::nth_element(spacing.begin(), spacing.begin() + spacing.size() / 2, spacing.end());
-  return std::max(finest, PowerOfTwoBelow(spacing[spacing.size() / 2] * kStepPerSpacing));
+  return std::max(finest, spacing[spacing.size() / 2] * kStepPerSpacing);
 }
 
 Status ValidateEncodeOptions(const PcmzEncodeOptions& options) {

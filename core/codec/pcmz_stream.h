@@ -20,7 +20,7 @@ namespace pcm::codec {
 struct PcmzEncodeOptions {
   Attributes planes;           // the planes to carry: normals, tags
   std::optional<double> step;  // the grid step; unset: DerivedStep of the first block
-  double normal_tolerance_degrees = 5;
+  double normal_tolerance_degrees = 10;
   uint32_t block_points = 65536;  // points a block (1 .. kMaxBlockPoints)
   Vec3d origin = Vec3d::Zero();
   uint64_t original_points = 0;  // 0: not recorded
@@ -28,12 +28,12 @@ struct PcmzEncodeOptions {
 };
 
 // The points a block's grid step is derived from, and the share of their spacing it is.
-inline constexpr double kStepPerSpacing = 1.0 / 8;
+inline constexpr double kStepPerSpacing = 1.0 / 10;
 
 // The default grid step for a cloud whose first points are `positions`: kStepPerSpacing of the
 // median distance from a point to its nearest neighbour (over up to 4096 points spread through
-// them), rounded down to a power of two, and no finer than a float's resolution at the
-// points' largest coordinate. REQUIRES: not empty.
+// them), and no finer than a float's resolution at the points' largest coordinate. REQUIRES: not
+// empty.
 double DerivedStep(std::span<const Vec3f> positions);
 
 // INVALID_ARGUMENT naming the option for values the format cannot hold.
