@@ -153,6 +153,7 @@ class FrameWriter final : public PcmzFrameWriter {
     return file_->Commit();
   }
   uint64_t bytes() const override { return bytes_; }
+  uint64_t points() const override { return ended_ ? header_.total_points : 0; }
 
  private:
   Status Fail(const std::string& message) {
@@ -188,8 +189,18 @@ uint64_t OriginalPointsIn(const std::vector<std::string>& comments) {
   return 0;
 }
 
-Result<std::unique_ptr<PcmzFileWriter>> OpenPcmzWriter(const std::string& path,
-                                                       const PcmzWriteOptions& options) {
+PcmzWriteOptions PcmzWriteOptionsFor(const PcmzCoding& coding, Attributes attributes,
+                                     std::vector<std::string> comments, const Vec3d& origin) {
+  PcmzWriteOptions options;
+  options.attributes = attributes;
+  options.comments = std::move(comments);
+  options.origin = origin;
+  options.precision = coding.precision;
+  options.normal_tolerance_degrees = coding.normal_tolerance_degrees;
+  return options;
+}
+
+Result<codec::PcmzEncodeOptions> PcmzEncodeOptionsFor(const PcmzWriteOptions& options) {
   codec::PcmzEncodeOptions encode;
   encode.planes = options.attributes;
   encode.step = options.precision;
@@ -198,18 +209,23 @@ Result<std::unique_ptr<PcmzFileWriter>> OpenPcmzWriter(const std::string& path,
   encode.origin = options.origin;
   encode.comments = options.comments;
   encode.original_points = OriginalPointsIn(options.comments);
-  if (Status valid = codec::ValidateEncodeOptions(encode); !valid.ok()) {
-    return valid.WithContext(path);
-  }
+  PCM_RETURN_IF_ERROR(codec::ValidateEncodeOptions(encode));
   for (const std::string& comment : options.comments) {
     if (comment.find_first_of("\r\n") != std::string::npos) {
-      return InvalidArgumentError(path + ": header comment " + io_internal::Quote(comment) +
+      return InvalidArgumentError("header comment " + io_internal::Quote(comment) +
                                   " contains a line break (one line per comment)");
     }
   }
+  return encode;
+}
+
+Result<std::unique_ptr<PcmzFileWriter>> OpenPcmzWriter(const std::string& path,
+                                                       const PcmzWriteOptions& options) {
+  Result<codec::PcmzEncodeOptions> encode = PcmzEncodeOptionsFor(options);
+  if (!encode.ok()) return encode.status().WithContext(path);
   PCM_ASSIGN_OR_RETURN(std::unique_ptr<OutputFile> file, OutputFile::Create(path));
   return std::unique_ptr<PcmzFileWriter>(
-      std::make_unique<PcmzWriter>(std::move(file), std::move(encode)));
+      std::make_unique<PcmzWriter>(std::move(file), std::move(*encode)));
 }
 
 Result<std::unique_ptr<PcmzFileSource>> OpenPcmzFile(const std::string& path,

@@ -21,9 +21,25 @@ struct PcmzWriteOptions {
                                       // its field
   Vec3d origin = Vec3d::Zero();
   std::optional<double> precision;  // the grid step; unset: derived from the first block
-  double normal_tolerance_degrees = 5;
+  double normal_tolerance_degrees = 10;
   uint32_t block_points = 65536;
 };
+
+// How a job's output is coded (`--precision`, `--normal-tolerance`), in process or by a server.
+struct PcmzCoding {
+  std::optional<double> precision;  // the grid step; unset: derived from the first block
+  double normal_tolerance_degrees = 10;
+};
+
+// The options a job's output of `attributes`, with its header's `comments` and `origin`, is
+// written with when coded as `coding`: the one mapping the local writer and a server's encoder
+// both use, so that they give the same bytes.
+PcmzWriteOptions PcmzWriteOptionsFor(const PcmzCoding& coding, Attributes attributes,
+                                     std::vector<std::string> comments, const Vec3d& origin);
+
+// The codec's options for `options`, as OpenPcmzWriter codes with them. INVALID_ARGUMENT for
+// options the format cannot hold or a comment with a line break.
+Result<codec::PcmzEncodeOptions> PcmzEncodeOptionsFor(const PcmzWriteOptions& options);
 
 struct PcmzWriteStats {
   uint64_t points = 0, blocks = 0, bytes = 0;
@@ -54,6 +70,8 @@ class PcmzFrameWriter {
   virtual Status Write(std::span<const uint8_t> piece) = 0;
   virtual Status Commit() = 0;
   virtual uint64_t bytes() const = 0;
+  // The points the end frame counts; 0 before it is written.
+  virtual uint64_t points() const = 0;
 };
 
 class PcmzFileSource : public PointSource {
