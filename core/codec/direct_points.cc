@@ -73,9 +73,14 @@ std::array<uint8_t, 8> RankChildren(const Plane& plane, const Vec3d& corner, dou
                          Vec3d::Constant(half / 2);
     distance[child] = std::abs((centre - plane.point).dot(plane.normal));
   }
+  // Insertion sort: stable, and no allocation for eight elements.
   std::array<uint8_t, 8> order = {0, 1, 2, 3, 4, 5, 6, 7};
-  std::stable_sort(order.begin(), order.end(),
-                   [&](uint8_t a, uint8_t b) { return distance[a] < distance[b]; });
+  for (int i = 1; i < 8; ++i) {
+    const uint8_t child = order[i];
+    int j = i;
+    for (; j > 0 && distance[order[j - 1]] > distance[child]; --j) order[j] = order[j - 1];
+    order[j] = child;
+  }
   return order;
 }
 

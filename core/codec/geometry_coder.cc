@@ -261,8 +261,11 @@ Result<std::vector<uint64_t>> DecodeGeometry(RangeDecoder& coder, int depth, uin
   }
   std::sort(direct.begin(), direct.end(),
             [](const DirectCell& a, const DirectCell& b) { return a.corner() < b.corner(); });
+  // Both lists are in Morton order (the last level's voxels as their parents were, the direct
+  // ones as sorted): merged, not sorted again.
+  const size_t octree_voxels = voxels.size();
   for (uint64_t voxel : DecodeDirectPoints(direct, coder)) voxels.push_back({voxel, 8});
-  std::sort(voxels.begin(), voxels.end());
+  std::inplace_merge(voxels.begin(), voxels.begin() + octree_voxels, voxels.end());
   std::vector<uint64_t> codes;
   codes.reserve(point_count);
   for (size_t v = 0; v < voxels.size(); ++v) {

@@ -2,6 +2,8 @@
 #include <chrono>
 #include <string>
 
+#include <tbb/parallel_for.h>
+
 #include "core/codec/pcmz_stream.h"
 
 namespace pcm::codec {
@@ -67,64 +69,99 @@ Result<PcmzReader::Frame> PcmzReader::ReadFrame() {
   return frame;
 }
 
+Result<PointBatch> PcmzReader::EndOfStream(const Frame& frame) {
+  Result<EndTotals> totals = ParseEndBody(frame.body);
+  if (!totals.ok()) return Fail(totals.status().WithContext(At(frame.offset)));
+  if (totals->total_points != points_ || totals->block_count != blocks_) {
+    return Fail(InvalidArgumentError(
+        At(frame.offset) + ": the end frame counts " + std::to_string(totals->total_points) +
+        " points in " + std::to_string(totals->block_count) + " blocks; the stream has " +
+        std::to_string(points_) + " in " + std::to_string(blocks_)));
+  }
+  if (header_.total_points != 0 && header_.total_points != points_) {
+    return Fail(InvalidArgumentError(At(frame.offset) + ": the header declares " +
+                                     std::to_string(header_.total_points) +
+                                     " points; the blocks hold " + std::to_string(points_)));
+  }
+  uint8_t extra;
+  Result<size_t> after = source_->Read(std::span(&extra, 1));
+  if (!after.ok()) return Fail(after.status());
+  if (*after != 0) return Fail(InvalidArgumentError(At(offset_) + ": data after the end frame"));
+  ended_ = true;
+  return PointBatch(header_.format.planes);
+}
+
+void PcmzReader::ReadAhead() {
+  struct Job {
+    Frame frame;
+    uint32_t count = 0;
+    uint64_t index = 0;
+  };
+  std::vector<Job> jobs;
+  std::optional<Status> stop;  // the error that ends the batch, after its good blocks
+  uint64_t declared = points_;
+  while (jobs.size() < kBlocksAtOnce) {
+    Result<Frame> frame = ReadFrame();
+    if (!frame.ok()) {
+      stop = frame.status();
+      break;
+    }
+    if (frame->head.kind == FrameKind::kEnd) {
+      end_frame_ = std::move(*frame);
+      break;
+    }
+    const std::string block = "block " + std::to_string(blocks_ + jobs.size());
+    if (frame->head.kind == FrameKind::kHeader) {
+      stop = InvalidArgumentError(At(frame->offset) + ": a second header frame");
+      break;
+    }
+    const std::vector<uint8_t>& body = frame->body;
+    uint32_t count = 0;
+    if (body.size() >= 4) {
+      count = uint32_t{body[0]} | uint32_t{body[1]} << 8 | uint32_t{body[2]} << 16 |
+              uint32_t{body[3]} << 24;
+    }
+    if (count == 0 || count > header_.max_block_points) {
+      stop = InvalidArgumentError(At(frame->offset) + ": " + block + ": " + std::to_string(count) +
+                                  " points, not in 1.." + std::to_string(header_.max_block_points));
+      break;
+    }
+    if (header_.total_points != 0 && declared + count > header_.total_points) {
+      stop = InvalidArgumentError(At(frame->offset) + ": " + block + ": more points than the " +
+                                  std::to_string(header_.total_points) + " the header declares");
+      break;
+    }
+    declared += count;
+    jobs.push_back({std::move(*frame), count, blocks_ + jobs.size()});
+  }
+  std::vector<Result<PointBatch>> decoded;
+  decoded.reserve(jobs.size());
+  for (size_t j = 0; j < jobs.size(); ++j) decoded.emplace_back(InternalError("not decoded"));
+  const Clock::time_point start = Clock::now();
+  tbb::parallel_for(size_t{0}, jobs.size(), [&](size_t j) {
+    const Job& job = jobs[j];
+    decoded[j] = DecodeBlock(std::span(job.frame.body).subspan(4), job.count, header_.format);
+    if (!decoded[j].ok()) {
+      decoded[j] = decoded[j].status().WithContext(At(job.frame.offset) + ": block " +
+                                                   std::to_string(job.index));
+    }
+  });
+  seconds_decoding_ += std::chrono::duration<double>(Clock::now() - start).count();
+  for (Result<PointBatch>& block : decoded) ready_.push_back(std::move(block));
+  if (stop) ready_.push_back(*stop);
+}
+
 Result<PointBatch> PcmzReader::Next() {
   if (error_) return *error_;
   if (ended_) return PointBatch(header_.format.planes);
-  Result<Frame> frame = ReadFrame();
-  if (!frame.ok()) return Fail(frame.status());
-  const std::string block = "block " + std::to_string(blocks_);
-  switch (frame->head.kind) {
-    case FrameKind::kHeader:
-      return Fail(InvalidArgumentError(At(frame->offset) + ": a second header frame"));
-    case FrameKind::kEnd: {
-      Result<EndTotals> totals = ParseEndBody(frame->body);
-      if (!totals.ok()) return Fail(totals.status().WithContext(At(frame->offset)));
-      if (totals->total_points != points_ || totals->block_count != blocks_) {
-        return Fail(InvalidArgumentError(
-            At(frame->offset) + ": the end frame counts " + std::to_string(totals->total_points) +
-            " points in " + std::to_string(totals->block_count) + " blocks; the stream has " +
-            std::to_string(points_) + " in " + std::to_string(blocks_)));
-      }
-      if (header_.total_points != 0 && header_.total_points != points_) {
-        return Fail(InvalidArgumentError(At(frame->offset) + ": the header declares " +
-                                         std::to_string(header_.total_points) +
-                                         " points; the blocks hold " + std::to_string(points_)));
-      }
-      uint8_t extra;
-      Result<size_t> after = source_->Read(std::span(&extra, 1));
-      if (!after.ok()) return Fail(after.status());
-      if (*after != 0) {
-        return Fail(InvalidArgumentError(At(offset_) + ": data after the end frame"));
-      }
-      ended_ = true;
-      return PointBatch(header_.format.planes);
-    }
-    case FrameKind::kBlock:
-      break;
-  }
-  const std::vector<uint8_t>& body = frame->body;
-  if (body.size() < 4) {
-    return Fail(InvalidArgumentError(At(frame->offset) + ": " + block + ": no point count"));
-  }
-  const uint32_t count = uint32_t{body[0]} | uint32_t{body[1]} << 8 | uint32_t{body[2]} << 16 |
-                         uint32_t{body[3]} << 24;
-  if (count == 0 || count > header_.max_block_points) {
-    return Fail(InvalidArgumentError(At(frame->offset) + ": " + block + ": " +
-                                     std::to_string(count) + " points, not in 1.." +
-                                     std::to_string(header_.max_block_points)));
-  }
-  if (header_.total_points != 0 && points_ + count > header_.total_points) {
-    return Fail(InvalidArgumentError(At(frame->offset) + ": " + block + ": more points than the " +
-                                     std::to_string(header_.total_points) +
-                                     " the header declares"));
-  }
-  const Clock::time_point start = Clock::now();
-  Result<PointBatch> points = DecodeBlock(std::span(body).subspan(4), count, header_.format);
-  seconds_decoding_ += std::chrono::duration<double>(Clock::now() - start).count();
-  if (!points.ok()) return Fail(points.status().WithContext(At(frame->offset) + ": " + block));
+  if (ready_.empty() && !end_frame_) ReadAhead();
+  if (ready_.empty()) return EndOfStream(*end_frame_);
+  Result<PointBatch> block = std::move(ready_.front());
+  ready_.pop_front();
+  if (!block.ok()) return Fail(block.status());
   ++blocks_;
-  points_ += count;
-  return points;
+  points_ += block->size();
+  return block;
 }
 
 }  // namespace pcm::codec

@@ -7,6 +7,8 @@
 #include "core/codec/morton.h"
 #include "core/geometry/kd_tree.h"
 
+#include <tbb/parallel_for.h>
+
 namespace pcm::codec {
 
 namespace {
@@ -71,7 +73,6 @@ PcmzEncoder::PcmzEncoder(PcmzEncodeOptions options, Emit emit)
   header_.max_block_points = options_.block_points;
   header_.comments = options_.comments;
   header_.format.step = options_.step.value_or(0);
-  pending_.Reserve(options_.block_points);
 }
 
 Status PcmzEncoder::Send(std::vector<uint8_t> bytes) {
@@ -105,74 +106,89 @@ Status PcmzEncoder::Add(const PointBatch& chunk) {
       }
       n /= length;
     }
-    if (pending_.size() == options_.block_points) PCM_RETURN_IF_ERROR(Seal());
+    if (pending_.size() == kBlocksAtOnce * size_t{options_.block_points}) {
+      PCM_RETURN_IF_ERROR(Seal());
+    }
   }
   return Status::Ok();
 }
 
-// Codes the pending points as blocks of consecutive points, each spanning less than
-// 2^kMaxDepth cells an axis, and sends them (after the header, the first time).
+// Where the pending points split into blocks: every block_points points, and within those
+// wherever a block would span 2^kMaxDepth cells or more an axis. Returns the run ends.
+std::vector<size_t> PcmzEncoder::BlockEnds() const {
+  const double step = header_.format.step;
+  std::vector<size_t> ends;
+  size_t start = 0;
+  while (start < pending_.size()) {
+    const size_t limit =
+        std::min(pending_.size(), (start / options_.block_points + 1) * options_.block_points);
+    int64_t lo[3], hi[3];
+    size_t end = start;
+    for (; end < limit; ++end) {
+      int64_t cell[3];
+      bool fits = true;
+      for (int a = 0; a < 3; ++a) {
+        cell[a] = GridCell(pending_.positions()[end][a], step);
+        if (end > start)
+          fits = fits && std::max(hi[a], cell[a]) - std::min(lo[a], cell[a]) < kBlockSpan;
+      }
+      if (!fits) break;
+      for (int a = 0; a < 3; ++a) {
+        lo[a] = end == start ? cell[a] : std::min(lo[a], cell[a]);
+        hi[a] = end == start ? cell[a] : std::max(hi[a], cell[a]);
+      }
+    }
+    ends.push_back(end);
+    start = end;
+  }
+  return ends;
+}
+
+// Codes the pending points as blocks, several at once on the caller's threads, and sends them in
+// order (after the header, the first time).
 Status PcmzEncoder::Seal() {
   if (!header_sent_) {
     if (header_.format.step == 0) {
-      header_.format.step = pending_.empty() ? 1.0 : DerivedStep(pending_.positions());
+      const size_t first = std::min<size_t>(pending_.size(), options_.block_points);
+      header_.format.step = first == 0 ? 1.0 : DerivedStep(pending_.positions().first(first));
     }
     PCM_RETURN_IF_ERROR(Send(HeaderBytes(header_)));
     header_sent_ = true;
   }
-  if (pending_.empty()) return Status::Ok();
-  const double step = header_.format.step;
-  size_t start = 0;
-  while (start < pending_.size()) {
-    int64_t lo[3], hi[3];
-    size_t end = start;
-    for (; end < pending_.size(); ++end) {
-      bool fits = true;
-      for (int a = 0; a < 3 && fits; ++a) {
-        const int64_t cell = GridCell(pending_.positions()[end][a], step);
-        const int64_t new_lo = end == start ? cell : std::min(lo[a], cell);
-        const int64_t new_hi = end == start ? cell : std::max(hi[a], cell);
-        fits = new_hi - new_lo < kBlockSpan;
-      }
-      if (!fits) break;
-      for (int a = 0; a < 3; ++a) {
-        const int64_t cell = GridCell(pending_.positions()[end][a], step);
-        lo[a] = end == start ? cell : std::min(lo[a], cell);
-        hi[a] = end == start ? cell : std::max(hi[a], cell);
-      }
-    }
-    if (start == 0 && end == pending_.size()) {
-      PCM_RETURN_IF_ERROR(EmitBlock(pending_));
-    } else {
-      PointBatch run(pending_.attributes());
-      run.Reserve(end - start);
-      for (size_t i = start; i < end; ++i) run.AppendFrom(pending_, i);
-      PCM_RETURN_IF_ERROR(EmitBlock(run));
-    }
-    start = end;
+  const std::vector<size_t> ends = BlockEnds();
+  std::vector<Result<std::vector<uint8_t>>> payloads(ends.size(), Status(InternalError("")));
+  const Clock::time_point start = Clock::now();
+  tbb::parallel_for(size_t{0}, ends.size(), [&](size_t b) {
+    const size_t first = b == 0 ? 0 : ends[b - 1];
+    PointBatch run(pending_.attributes());
+    run.Reserve(ends[b] - first);
+    for (size_t i = first; i < ends[b]; ++i) run.AppendFrom(pending_, i);
+    payloads[b] = EncodeBlock(run, header_.format);
+  });
+  seconds_coding_ += SecondsSince(start);
+  for (size_t b = 0; b < ends.size(); ++b) {
+    const uint32_t count = static_cast<uint32_t>(ends[b] - (b == 0 ? 0 : ends[b - 1]));
+    PCM_RETURN_IF_ERROR(EmitBlock(count, payloads[b]));
   }
   pending_.Clear();
   return Status::Ok();
 }
 
-Status PcmzEncoder::EmitBlock(const PointBatch& block) {
-  const Clock::time_point start = Clock::now();
-  Result<std::vector<uint8_t>> payload = EncodeBlock(block, header_.format);
-  seconds_coding_ += SecondsSince(start);
+Status PcmzEncoder::EmitBlock(uint32_t count, const Result<std::vector<uint8_t>>& payload) {
   if (!payload.ok()) {
     error_ = payload.status().WithContext("block " + std::to_string(blocks_));
     return *error_;
   }
-  const uint64_t limit = uint64_t{block.size()} * kMaxBlockBytesPerPoint + kBlockSlackBytes;
+  const uint64_t limit = uint64_t{count} * kMaxBlockBytesPerPoint + kBlockSlackBytes;
   if (payload->size() > limit) {
     error_ = InternalError("block " + std::to_string(blocks_) + ": coded in " +
                            std::to_string(payload->size()) + " bytes, over the format's " +
                            std::to_string(limit));
     return *error_;
   }
-  PCM_RETURN_IF_ERROR(Send(BlockFrame(static_cast<uint32_t>(block.size()), *payload)));
+  PCM_RETURN_IF_ERROR(Send(BlockFrame(count, *payload)));
   ++blocks_;
-  points_ += block.size();
+  points_ += count;
   return Status::Ok();
 }
 

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstdint>
+#include <deque>
 #include <functional>
 #include <memory>
 #include <optional>
@@ -65,8 +66,13 @@ class PcmzEncoder {
   double seconds_coding() const { return seconds_coding_; }
 
  private:
+  // Blocks coded at once (in parallel) before they are sent: a stream's first block leaves once
+  // this many are full, or at Finish.
+  static constexpr size_t kBlocksAtOnce = 4;
+
+  std::vector<size_t> BlockEnds() const;
   Status Seal();
-  Status EmitBlock(const PointBatch& block);
+  Status EmitBlock(uint32_t count, const Result<std::vector<uint8_t>>& payload);
   Status Send(std::vector<uint8_t> bytes);
 
   PcmzEncodeOptions options_;
@@ -111,7 +117,14 @@ class PcmzReader {
     uint64_t offset;            // of its kind byte
     std::vector<uint8_t> body;  // without the CRC
   };
+  // Blocks read and decoded at once (in parallel) when the reader runs out of decoded ones.
+  static constexpr size_t kBlocksAtOnce = 4;
+
   Result<Frame> ReadFrame();
+  // Reads up to kBlocksAtOnce block frames (and the end frame, if it comes), checks their
+  // counts, and decodes them in parallel into ready_, errors in their place.
+  void ReadAhead();
+  Result<PointBatch> EndOfStream(const Frame& frame);
   Status Fill(std::span<uint8_t> out, const std::string& what);
   Status Fail(Status status);
 
@@ -121,6 +134,8 @@ class PcmzReader {
   double seconds_decoding_ = 0;
   bool ended_ = false;
   std::optional<Status> error_;
+  std::deque<Result<PointBatch>> ready_;  // decoded blocks (or the error) not handed out yet
+  std::optional<Frame> end_frame_;        // read ahead, checked once ready_ is empty
 };
 
 }  // namespace pcm::codec

@@ -1,6 +1,7 @@
 #include "core/codec/pcmz_stream.h"
 
 #include <gtest/gtest.h>
+#include <tbb/global_control.h>
 
 #include <cstring>
 #include <random>
@@ -105,6 +106,22 @@ TEST(PcmzStreamTest, TheBytesDoNotDependOnHowPointsArrive) {
   const std::vector<uint8_t> whole = Encode(points, options, points.size());
   EXPECT_EQ(Encode(points, options, 1), whole);
   EXPECT_EQ(Encode(points, options, 777), whole);
+}
+
+TEST(PcmzStreamTest, TheBytesAndPointsDoNotDependOnThreads) {
+  const PointBatch points = Fandisk(40000);
+  const PcmzEncodeOptions options = OptionsFor({.normals = true, .features = true}, 3000);
+  auto run = [&](int threads) {
+    tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
+    std::vector<uint8_t> bytes = Encode(points, options);
+    auto decoded = Decode(bytes);
+    EXPECT_TRUE(decoded.ok());
+    return std::make_pair(bytes, Sorted(decoded->points));
+  };
+  const auto one = run(1);
+  const auto two = run(2);
+  EXPECT_EQ(one.first, two.first);
+  EXPECT_EQ(one.second, two.second);
 }
 
 // A cloud of `n` points from `make(i)`, positions only, coded at `step`, decoded.
