@@ -11,6 +11,7 @@ pcm_library(pcm_base SOURCES base/byte_size.cc base/job_context.cc base/prefault
 pcm_library(pcm_geometry SOURCES geometry/point_batch.cc geometry/box.cc geometry/kd_tree.cc
             DEPS pcm_base Eigen3::Eigen nanoflann::nanoflann)
 pcm_library(pcm_codec SOURCES codec/block_codec.cc codec/crc32c.cc codec/direct_points.cc codec/geometry_coder.cc
+            codec/lattice_plane.cc
             codec/normal_coder.cc codec/pcmz_format.cc codec/pcmz_reader.cc codec/pcmz_stream.cc
             codec/range_coder.cc
             DEPS pcm_geometry TBB::tbb)

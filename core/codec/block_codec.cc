@@ -130,9 +130,12 @@ Result<std::vector<uint8_t>> EncodeBlock(const PointBatch& points, const BlockFo
   }
   if (format.planes.normals) {
     std::vector<Vec3f> normals(n);
-    for (size_t i = 0; i < n; ++i) normals[i] = points.normals()[order[i].second];
-    std::vector<Vec3f> coded =
-        EncodeNormals(out.positions(), out.features(), normals, format.normals, coder);
+    std::vector<GridPoint> local(n);
+    for (size_t i = 0; i < n; ++i) {
+      normals[i] = points.normals()[order[i].second];
+      for (int a = 0; a < 3; ++a) local[i][a] = cells[3 * order[i].second + a] - lo[a];
+    }
+    std::vector<Vec3f> coded = EncodeNormals(local, out.features(), normals, format.normals, coder);
     std::copy(coded.begin(), coded.end(), out.normals().begin());
   }
   std::vector<uint8_t> payload;
@@ -179,8 +182,11 @@ Result<PointBatch> DecodeBlock(std::span<const uint8_t> payload, uint32_t point_
     std::copy(tags.begin(), tags.end(), out.features().begin());
   }
   if (format.planes.normals) {
-    std::vector<Vec3f> normals =
-        DecodeNormals(out.positions(), out.features(), format.normals, coder);
+    std::vector<GridPoint> local(point_count);
+    for (size_t i = 0; i < point_count; ++i) {
+      local[i] = {MortonX(codes[i]), MortonY(codes[i]), MortonZ(codes[i])};
+    }
+    std::vector<Vec3f> normals = DecodeNormals(local, out.features(), format.normals, coder);
     std::copy(normals.begin(), normals.end(), out.normals().begin());
   }
   if (coder.overrun()) {

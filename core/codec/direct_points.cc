@@ -1,28 +1,21 @@
 #include "core/codec/direct_points.h"
 
-#include <Eigen/Eigenvalues>
-
 #include <algorithm>
 #include <array>
 #include <optional>
 
+#include "core/codec/lattice_plane.h"
 #include "core/codec/morton.h"
-#include "core/geometry/point_batch.h"
 
 namespace pcm::codec {
 
 namespace {
 
-constexpr int kRecent = 16;            // decoded points a plane is fitted to, at most
-constexpr double kReachInCells = 5.0;  // how far from the cell they may lie, in cell sides
+constexpr int kRecent = 16;           // decoded points a plane is fitted to, at most
+constexpr int64_t kReachInCells = 5;  // how far from the cell they may lie, in cell sides
 
-struct Plane {
-  Vec3d point;
-  Vec3d normal;
-};
-
-Vec3d CornerOf(uint64_t code) {
-  return Vec3d(double(MortonX(code)), double(MortonY(code)), double(MortonZ(code)));
+GridPoint CornerOf(uint64_t code) {
+  return {int64_t{MortonX(code)}, int64_t{MortonY(code)}, int64_t{MortonZ(code)}};
 }
 
 // The points coded last, and the plane through those near a cell.
@@ -34,44 +27,38 @@ class RecentPoints {
   }
 
   // The plane through the recent points within reach of the cell (side `side`, lowest corner
-  // `corner`), when at least three are and they do not lie on a line.
-  std::optional<Plane> PlaneNear(const Vec3d& corner, double side) const {
-    const Vec3d centre = corner + Vec3d::Constant(side / 2);
-    const double reach = kReachInCells * side;
-    std::array<Vec3d, kRecent> near;
-    int count = 0;
-    for (int k = 0; k < std::min<int>(kRecent, next_); ++k) {
-      if ((points_[k] - centre).cwiseAbs().maxCoeff() <= reach) near[count++] = points_[k];
+  // `corner`: every coordinate within kReachInCells sides of its centre), when at least three
+  // are.
+  std::optional<LatticePlane> PlaneNear(const GridPoint& corner, int64_t side) const {
+    std::array<GridPoint, kRecent> near;
+    size_t count = 0;
+    for (int k = 0; k < std::min(kRecent, next_); ++k) {
+      bool within = true;
+      for (int a = 0; a < 3; ++a) {
+        const int64_t twice_offset = 2 * points_[k][a] - (2 * corner[a] + side);
+        within = within && std::abs(twice_offset) <= 2 * kReachInCells * side;
+      }
+      if (within) near[count++] = points_[k];
     }
     if (count < 3) return std::nullopt;
-    Vec3d mean = Vec3d::Zero();
-    for (int k = 0; k < count; ++k) mean += near[k];
-    mean /= count;
-    Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
-    for (int k = 0; k < count; ++k) {
-      const Vec3d d = near[k] - mean;
-      covariance += d * d.transpose();
-    }
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver;
-    solver.computeDirect(covariance);
-    const Vec3d values = solver.eigenvalues();
-    if (!(values[1] > 0.05 * values[2])) return std::nullopt;  // a line fixes no plane
-    return Plane{mean, solver.eigenvectors().col(0)};
+    return FitLatticePlane(std::span(near).first(count));
   }
 
  private:
-  std::array<Vec3d, kRecent> points_;
+  std::array<GridPoint, kRecent> points_;
   int next_ = 0;
 };
 
-// The children of the cell at `corner` with side 2 `half`, nearest the plane first (ties by
-// index, so that encoder and decoder agree).
-std::array<uint8_t, 8> RankChildren(const Plane& plane, const Vec3d& corner, double half) {
-  std::array<double, 8> distance;
+// The children of the cell at `corner` whose children have side `half`, nearest the plane first
+// (ties by index), by exact integer distances.
+std::array<uint8_t, 8> RankChildren(const LatticePlane& plane, const GridPoint& corner,
+                                    int64_t half) {
+  std::array<int64_t, 8> distance;
   for (int child = 0; child < 8; ++child) {
-    const Vec3d centre = corner + half * Vec3d((child >> 2) & 1, (child >> 1) & 1, child & 1) +
-                         Vec3d::Constant(half / 2);
-    distance[child] = std::abs((centre - plane.point).dot(plane.normal));
+    const int offset[3] = {(child >> 2) & 1, (child >> 1) & 1, child & 1};
+    GridPoint twice_centre;
+    for (int a = 0; a < 3; ++a) twice_centre[a] = 2 * corner[a] + half * (2 * offset[a] + 1);
+    distance[child] = std::abs(plane.ScaledDistance(twice_centre));
   }
   // Insertion sort: stable, and no allocation for eight elements.
   std::array<uint8_t, 8> order = {0, 1, 2, 3, 4, 5, 6, 7};
@@ -112,13 +99,12 @@ class RankModels {
 // levels_below)` returns the child taken.
 template <typename Choose>
 uint64_t Descend(const DirectCell& cell, const RecentPoints& recent, Choose choose) {
-  const double side = double(uint64_t{1} << cell.levels_left);
-  const Vec3d cell_corner = CornerOf(cell.corner());
-  const std::optional<Plane> plane = recent.PlaneNear(cell_corner, side);
+  const int64_t side = int64_t{1} << cell.levels_left;
+  const std::optional<LatticePlane> plane = recent.PlaneNear(CornerOf(cell.corner()), side);
   uint64_t code = cell.code;
   for (int below = cell.levels_left - 1; below >= 0; --below) {
-    const Vec3d corner = CornerOf(code << (3 * (below + 1)));
-    const double half = double(uint64_t{1} << below);
+    const GridPoint corner = CornerOf(code << (3 * (below + 1)));
+    const int64_t half = int64_t{1} << below;
     code = code << 3 | choose(plane ? &*plane : nullptr, corner, half, below);
   }
   return code;
@@ -132,17 +118,18 @@ void EncodeDirectPoints(std::span<const DirectCell> cells, std::span<const uint6
   RankModels ranks;
   for (size_t i = 0; i < cells.size(); ++i) {
     const uint64_t voxel = voxels[i];
-    Descend(cells[i], recent, [&](const Plane* plane, const Vec3d& corner, double half, int below) {
-      const int child = static_cast<int>((voxel >> (3 * below)) & 7);
-      if (plane == nullptr) {
-        coder.EncodeBypass(child, 3);
-      } else {
-        const std::array<uint8_t, 8> order = RankChildren(*plane, corner, half);
-        const int rank = int(std::find(order.begin(), order.end(), child) - order.begin());
-        ranks.Encode(coder, below, rank);
-      }
-      return child;
-    });
+    Descend(cells[i], recent,
+            [&](const LatticePlane* plane, const GridPoint& corner, int64_t half, int below) {
+              const int child = static_cast<int>((voxel >> (3 * below)) & 7);
+              if (plane == nullptr) {
+                coder.EncodeBypass(child, 3);
+              } else {
+                const std::array<uint8_t, 8> order = RankChildren(*plane, corner, half);
+                const int rank = int(std::find(order.begin(), order.end(), child) - order.begin());
+                ranks.Encode(coder, below, rank);
+              }
+              return child;
+            });
     recent.Add(voxel);
   }
 }
@@ -153,7 +140,8 @@ std::vector<uint64_t> DecodeDirectPoints(std::span<const DirectCell> cells, Rang
   std::vector<uint64_t> voxels(cells.size());
   for (size_t i = 0; i < cells.size(); ++i) {
     voxels[i] = Descend(
-        cells[i], recent, [&](const Plane* plane, const Vec3d& corner, double half, int below) {
+        cells[i], recent,
+        [&](const LatticePlane* plane, const GridPoint& corner, int64_t half, int below) {
           if (plane == nullptr) return static_cast<int>(coder.DecodeBypass(3));
           return static_cast<int>(RankChildren(*plane, corner, half)[ranks.Decode(coder, below)]);
         });

@@ -1,12 +1,10 @@
 #include "core/codec/normal_coder.h"
 
-#include <Eigen/Eigenvalues>
-
 #include <algorithm>
 #include <cmath>
 #include <numbers>
-#include <optional>
 
+#include "core/codec/lattice_plane.h"
 #include "core/codec/octahedral.h"
 
 namespace pcm::codec {
@@ -18,40 +16,38 @@ enum Mode : int { kRepeat = 0, kFit = 1, kExplicit = 2 };
 constexpr int kWindow = 8;     // decoded points on either side that a fit looks at
 constexpr int kFitPoints = 8;  // the nearest of them, with the point itself, fitted
 
+// Float arithmetic in a stated order, so that a decoder written elsewhere gets the same bits.
+float Dot(const Vec3f& a, const Vec3f& b) { return a.x() * b.x() + a.y() * b.y() + a.z() * b.z(); }
+
+// n / |n| in double, rounded to float.
+Vec3f UnitOf(const LatticeVector& n) {
+  const double length = std::sqrt(double(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]));
+  return Vec3f(float(n[0] / length), float(n[1] / length), float(n[2] / length));
+}
+
 // The unit normal of the plane through the point and its nearest neighbours among the window
-// around it in the block's order, or nothing when they do not span a plane. Encoder and decoder
-// run this same code on the same decoded positions.
-std::optional<Vec3f> FitNormal(std::span<const Vec3f> positions, size_t i) {
+// around it in the block's order (the nearest by exact squared distance on the grid, ties to the
+// earlier point), from the lattice plane (core/codec/lattice_plane.h): encoder and decoder, or any
+// other decoder, find the same one.
+Vec3f FitNormal(std::span<const GridPoint> cells, size_t i) {
   const size_t first = i >= kWindow ? i - kWindow : 0;
-  const size_t last = std::min(positions.size(), i + kWindow + 1);
-  std::pair<float, uint32_t> near[2 * kWindow + 1];
+  const size_t last = std::min(cells.size(), i + kWindow + 1);
+  std::pair<int64_t, uint32_t> near[2 * kWindow + 1];
   int n = 0;
   for (size_t j = first; j < last; ++j) {
-    near[n++] = {(positions[j] - positions[i]).squaredNorm(), static_cast<uint32_t>(j)};
+    int64_t d2 = 0;
+    for (int a = 0; a < 3; ++a) d2 += (cells[j][a] - cells[i][a]) * (cells[j][a] - cells[i][a]);
+    near[n++] = {d2, static_cast<uint32_t>(j)};
   }
   const int take = std::min(n, kFitPoints + 1);
   std::partial_sort(near, near + take, near + n);
-  if (take < 3) return std::nullopt;
-  Vec3d mean = Vec3d::Zero();
-  for (int k = 0; k < take; ++k) mean += positions[near[k].second].cast<double>();
-  mean /= take;
-  Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
-  for (int k = 0; k < take; ++k) {
-    const Vec3d d = positions[near[k].second].cast<double>() - mean;
-    covariance += d * d.transpose();
-  }
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver;
-  solver.computeDirect(covariance);
-  const Vec3d values = solver.eigenvalues();
-  // Collinear or coincident points fix no plane.
-  if (!(values[1] > 1e-6 * values[2]) || !std::isfinite(values[0])) return std::nullopt;
-  const Vec3d normal = solver.eigenvectors().col(0);
-  if (!normal.allFinite() || normal.norm() < 0.5) return std::nullopt;
-  return normal.normalized().cast<float>();
+  GridPoint points[kFitPoints + 1];
+  for (int k = 0; k < take; ++k) points[k] = cells[near[k].second];
+  return UnitOf(FitLatticePlane(std::span(points, take)).normal);
 }
 
 Vec3f Oriented(const Vec3f& fit, const Vec3f& reference) {
-  return fit.dot(reference) >= 0 ? fit : Vec3f(-fit);
+  return Dot(fit, reference) >= 0 ? fit : Vec3f(-fit);
 }
 
 struct Models {
@@ -83,7 +79,7 @@ int OctBitsFor(double tolerance_degrees) {
   return 16;
 }
 
-std::vector<Vec3f> EncodeNormals(std::span<const Vec3f> positions,
+std::vector<Vec3f> EncodeNormals(std::span<const GridPoint> cells,
                                  std::span<const Feature> features, std::span<const Vec3f> normals,
                                  const NormalCoding& coding, RangeEncoder& coder) {
   const float cos_tolerance =
@@ -100,15 +96,15 @@ std::vector<Vec3f> EncodeNormals(std::span<const Vec3f> positions,
     if (i > 0 && decoded[i - 1].dot(truth) >= cos_tolerance) {
       mode = kRepeat;
       decoded[i] = decoded[i - 1];
-    } else if (std::optional<Vec3f> fit = FitNormal(positions, i)) {
-      const Vec3f oriented = Oriented(*fit, reference);
+    } else {
+      const Vec3f oriented = Oriented(FitNormal(cells, i), reference);
       const float along = oriented.dot(truth);
       if (std::abs(along) >= cos_tolerance) {
         mode = kFit;
         decoded[i] = along >= 0 ? oriented : Vec3f(-oriented);
         if (i > 0) coder.Encode(models.is_repeat[previous_mode][tag], false);
         coder.Encode(models.is_fit[previous_mode][tag], true);
-        coder.Encode(models.flip[std::abs(oriented.dot(reference)) < 0.5f], along < 0);
+        coder.Encode(models.flip[std::abs(Dot(oriented, reference)) < 0.5f], along < 0);
       }
     }
     if (mode == kRepeat) coder.Encode(models.is_repeat[previous_mode][tag], true);
@@ -126,15 +122,15 @@ std::vector<Vec3f> EncodeNormals(std::span<const Vec3f> positions,
   return decoded;
 }
 
-std::vector<Vec3f> DecodeNormals(std::span<const Vec3f> positions,
+std::vector<Vec3f> DecodeNormals(std::span<const GridPoint> cells,
                                  std::span<const Feature> features, const NormalCoding& coding,
                                  RangeDecoder& coder) {
   Models models;
-  std::vector<Vec3f> decoded(positions.size());
+  std::vector<Vec3f> decoded(cells.size());
   int previous_mode = kExplicit;
   OctCell previous_cell{1u << (coding.bits - 1), 1u << (coding.bits - 1)};
   const int64_t top = (int64_t{1} << coding.bits) - 1;
-  for (size_t i = 0; i < positions.size(); ++i) {
+  for (size_t i = 0; i < cells.size(); ++i) {
     const Vec3f reference = i > 0 ? decoded[i - 1] : kFirstReference;
     const int tag = TagOf(features, i);
     Mode mode = kExplicit;
@@ -143,10 +139,8 @@ std::vector<Vec3f> DecodeNormals(std::span<const Vec3f> positions,
       decoded[i] = decoded[i - 1];
     } else if (coder.Decode(models.is_fit[previous_mode][tag])) {
       mode = kFit;
-      // A fit the encoder chose exists here too; corrupted bytes may ask for one that does not,
-      // which decodes as the reference rather than anything undefined.
-      const Vec3f oriented = Oriented(FitNormal(positions, i).value_or(reference), reference);
-      const bool flip = coder.Decode(models.flip[std::abs(oriented.dot(reference)) < 0.5f]);
+      const Vec3f oriented = Oriented(FitNormal(cells, i), reference);
+      const bool flip = coder.Decode(models.flip[std::abs(Dot(oriented, reference)) < 0.5f]);
       decoded[i] = flip ? Vec3f(-oriented) : oriented;
     }
     if (mode == kExplicit) {

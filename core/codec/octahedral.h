@@ -44,8 +44,9 @@ inline Vec3f OctNormal(OctCell cell, int bits) {
     u = fu;
     v = fv;
   }
-  const Vec3d n(u, v, z);
-  return n.normalized().cast<float>();
+  // In a stated order, so that any decoder gets the same bits.
+  const double length = std::sqrt(u * u + v * v + z * z);
+  return Vec3f(float(u / length), float(v / length), float(z / length));
 }
 
 }  // namespace pcm::codec
