@@ -4,7 +4,7 @@ target_include_directories(pcm_render_options PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(pcm_render_options PUBLIC pcm_render pcm_text)
 
 # The remote client: streams a cloud to a pcm server (tests link it without the commands).
-add_library(pcm_remote STATIC remote.cc)
+add_library(pcm_remote STATIC remote.cc remote_output.cc remote_upload.cc)
 target_include_directories(pcm_remote PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(pcm_remote PUBLIC pcm_wire pcm_server)
 

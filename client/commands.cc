@@ -107,6 +107,7 @@ Commands::Commands(CLI::App& app)
   AddSimplifyFlags(*simplify_, *simplify_args_);
 #ifdef PCM_NETWORK
   AddRemoteFlags(*simplify_, simplify_args_->remote, /*server_required=*/false);
+  AddUploadFlags(*simplify_, simplify_args_->remote);
 #endif
 
   sample_ = app.add_subcommand("sample", "Sample a triangle mesh's surface uniformly by area");

@@ -1,10 +1,7 @@
 #include "client/remote.h"
 
 #include <cctype>
-#include <cerrno>
 #include <chrono>
-#include <cstdio>
-#include <cstring>
 #include <filesystem>
 #include <memory>
 #include <optional>
@@ -13,9 +10,12 @@
 
 #include <fmt/format.h>
 
+#include "client/remote_output.h"
+#include "client/remote_upload.h"
 #include "core/io/first_chunk_ahead.h"
 #include "grpc/health/v1/health.grpc.pb.h"
 #include "pcm/v1/point_cloud.grpc.pb.h"
+#include "server/pcmz_wire.h"
 #include "server/service_config.h"
 #include "server/wire.h"
 
@@ -48,56 +48,30 @@ Status FromCall(const grpc::Status& status, const std::string& server) {
   return wire::FromGrpcStatus(status).WithContext(server);
 }
 
-v1::CloudHeader CloudHeaderOf(const PointSource& source, const Attributes& attributes) {
-  const CloudInfo& info = source.info();
-  v1::CloudHeader cloud;
-  *cloud.mutable_attributes() = wire::ToProto(attributes);
-  if (info.point_count) cloud.set_point_count(*info.point_count);
-  cloud.set_format(info.format);
-  for (const std::string& c : info.comments) cloud.add_comments(c);
-  *cloud.mutable_origin() = wire::ToProto(info.origin);
-  return cloud;
-}
-
-v1::JobRequest HeaderRequest(const PointSource& source, const Attributes& attributes, int threads) {
+// The job's header: the cloud as `upload` describes it, the output asked for, the threads.
+v1::JobRequest HeaderRequest(const Upload& upload, const RemoteOutput& output, int threads) {
   v1::JobRequest request;
   v1::JobHeader* header = request.mutable_header();
-  *header->mutable_cloud() = CloudHeaderOf(source, attributes);
+  upload.DescribeIn(header);
+  if (!output.pcmz_file.empty()) *header->mutable_pcmz_output() = wire::ToProto(output.pcmz);
   header->set_threads(static_cast<uint32_t>(std::max(0, threads)));
   return request;
 }
 
-// Hands every chunk of `source`, in runs of at most wire::kChunkPoints points, to
-// `send(batch, begin, end)`. False as soon as a send fails (the call has ended).
-template <typename Send>
-Result<bool> SendCloud(PointSource& source, Send send) {
-  while (true) {
-    PCM_ASSIGN_OR_RETURN(PointBatch chunk, source.Next());
-    if (chunk.empty()) return true;
-    for (size_t begin = 0; begin < chunk.size(); begin += wire::kChunkPoints) {
-      if (!send(chunk, begin, std::min(chunk.size(), begin + wire::kChunkPoints))) return false;
-    }
-  }
-}
-
-// The upload half, on its own thread: header, chunks, end marker, half-close. Stops at the
-// first failed write (the call has ended; the reader sees why).
-Status Upload(grpc::ClientReaderWriter<v1::JobRequest, v1::JobResponse>& stream,
-              PointSource& source, const v1::JobRequest& header, uint64_t* bytes_sent) {
-  const Attributes attributes = wire::FromProto(header.header().cloud().attributes());
-  *bytes_sent += header.ByteSizeLong();
-  if (!stream.Write(header)) return Status::Ok();
-  v1::JobRequest request;
-  PCM_ASSIGN_OR_RETURN(const bool sent,
-                       SendCloud(source, [&](const PointBatch& chunk, size_t begin, size_t end) {
-                         wire::EncodeChunk(chunk, begin, end, attributes, request.mutable_chunk());
-                         *bytes_sent += request.ByteSizeLong();
-                         return stream.Write(request);
-                       }));
+// The upload half, on its own thread: header, cloud, end marker, half-close. Stops at the first
+// failed write (the call has ended; the reader sees why).
+Status SendJob(grpc::ClientReaderWriter<v1::JobRequest, v1::JobResponse>& stream, Upload& upload,
+               const v1::JobRequest& header, uint64_t* bytes_sent) {
+  const WriteRequest write = [&](const v1::JobRequest& request) {
+    *bytes_sent += request.ByteSizeLong();
+    return stream.Write(request);
+  };
+  if (!write(header)) return Status::Ok();
+  PCM_ASSIGN_OR_RETURN(const bool sent, upload.Send(write));
   if (!sent) return Status::Ok();
-  request.mutable_end();
-  *bytes_sent += request.ByteSizeLong();
-  if (stream.Write(request)) stream.WritesDone();
+  v1::JobRequest end;
+  end.mutable_end();
+  if (write(end)) stream.WritesDone();
   return Status::Ok();
 }
 
@@ -122,107 +96,128 @@ Result<std::shared_ptr<grpc::Channel>> MakeChannel(const RemoteOptions& options)
 
 namespace {
 
-// One job stream: uploads `header` and the source's chunks on a thread of its own, writes the
-// output through the sink, hands the summary message to `on_summary`, commits on OK.
-Status RunRemoteJob(const RemoteOptions& remote, bool simplify, PointSource& source,
-                    const v1::JobRequest& header, const SinkFactory& open_sink,
+using JobStream = grpc::ClientReaderWriter<v1::JobRequest, v1::JobResponse>;
+
+// Reads the answer until the server ends the call: progress to `on_progress`, output to
+// `receiver`, the summary to `on_summary` (which returns its point count). On an output error,
+// cancels the call and reads on until the cancellation lands; the error is returned.
+Result<std::optional<uint64_t>> ReadAnswer(
+    JobStream& stream, grpc::ClientContext& context, OutputReceiver& receiver,
+    const std::function<void(const Progress&)>& on_progress,
+    const std::function<uint64_t(const v1::JobResponse&)>& on_summary, Clock::time_point start,
+    TransferStats* transfer) {
+  Status output_status;
+  std::optional<uint64_t> summary_points;
+  v1::JobResponse response;
+  while (stream.Read(&response)) {
+    transfer->bytes_received += response.ByteSizeLong();
+    if (!output_status.ok()) continue;
+    switch (response.kind_case()) {
+      case v1::JobResponse::kProgress:
+        if (on_progress) on_progress(wire::FromProto(response.progress()));
+        break;
+      case v1::JobResponse::kSimplifySummary:
+      case v1::JobResponse::kRefineSummary:
+        summary_points = on_summary(response);
+        break;
+      case v1::JobResponse::kChunk:
+      case v1::JobResponse::kPcmz:
+        if (transfer->seconds_to_first_chunk == 0) {
+          transfer->seconds_to_first_chunk = SecondsSince(start);
+        }
+        [[fallthrough]];
+      default:  // the output header; or a message kind of a newer server, which it ignores
+        output_status = receiver.Take(response);
+    }
+    if (!output_status.ok()) context.TryCancel();
+  }
+  PCM_RETURN_IF_ERROR(output_status);
+  return summary_points;
+}
+
+// One job stream: uploads `header` and the cloud on a thread of its own, writes the output as
+// `output` says, hands the summary message to `on_summary`, commits on OK.
+Status RunRemoteJob(const RemoteOptions& remote, bool simplify, Upload& upload,
+                    const v1::JobRequest& header, const RemoteOutput& output,
                     const std::function<void(const Progress&)>& on_progress,
                     const std::function<uint64_t(const v1::JobResponse&)>& on_summary,
                     TransferStats* transfer) {
   PCM_ASSIGN_OR_RETURN(std::shared_ptr<grpc::Channel> channel, MakeChannel(remote));
   auto stub = v1::PointCloudService::NewStub(channel);
   const auto start = Clock::now();
+  transfer->pcmz_upload = header.header().pcmz_input();
+  transfer->pcmz_output = header.header().has_pcmz_output();
   grpc::ClientContext context;
   Prepare(remote, 0, &context);
-  std::unique_ptr<grpc::ClientReaderWriter<v1::JobRequest, v1::JobResponse>> stream =
-      simplify ? stub->Simplify(&context) : stub->Refine(&context);
+  std::unique_ptr<JobStream> stream = simplify ? stub->Simplify(&context) : stub->Refine(&context);
 
   Status upload_status;
   std::thread uploader([&] {
-    upload_status = Upload(*stream, source, header, &transfer->bytes_sent);
+    upload_status = SendJob(*stream, upload, header, &transfer->bytes_sent);
     if (!upload_status.ok()) context.TryCancel();
   });
-
-  std::unique_ptr<PointSink> sink;
-  Status sink_status;
-  std::optional<uint64_t> summary_points;
-  uint64_t chunks = 0, points = 0;
-  const Attributes output{.normals = true, .features = true};
-  v1::JobResponse response;
-  while (stream->Read(&response)) {
-    transfer->bytes_received += response.ByteSizeLong();
-    if (!sink_status.ok()) continue;  // drain until the cancellation lands
-    switch (response.kind_case()) {
-      case v1::JobResponse::kProgress:
-        if (on_progress) on_progress(wire::FromProto(response.progress()));
-        break;
-      case v1::JobResponse::kOutputHeader: {
-        const v1::OutputHeader& out = response.output_header();
-        Result<std::unique_ptr<PointSink>> opened =
-            open_sink({std::vector<std::string>(out.comments().begin(), out.comments().end()),
-                       wire::FromProto(out.origin())});
-        if (opened.ok()) {
-          sink = std::move(opened).value();
-        } else {
-          sink_status = opened.status();
-        }
-        break;
-      }
-      case v1::JobResponse::kChunk: {
-        if (chunks == 0) transfer->seconds_to_first_chunk = SecondsSince(start);
-        if (!sink) {
-          sink_status = InternalError("the server sent output before its output header");
-          break;
-        }
-        Result<PointBatch> batch =
-            wire::DecodeChunk(response.chunk(), output, output, {chunks, points});
-        sink_status = batch.ok() ? sink->Write(*batch) : batch.status().WithContext("output");
-        ++chunks;
-        if (batch.ok()) points += batch->size();
-        break;
-      }
-      case v1::JobResponse::kSimplifySummary:
-      case v1::JobResponse::kRefineSummary:
-        summary_points = on_summary(response);
-        break;
-      default:
-        break;  // a message kind of a newer server: ignore
-    }
-    if (!sink_status.ok()) context.TryCancel();
-  }
+  OutputReceiver receiver(output);
+  Result<std::optional<uint64_t>> summary_points =
+      ReadAnswer(*stream, context, receiver, on_progress, on_summary, start, transfer);
   uploader.join();
   const grpc::Status call_status = stream->Finish();
   transfer->seconds_total = SecondsSince(start);
   PCM_RETURN_IF_ERROR(upload_status);
-  PCM_RETURN_IF_ERROR(sink_status);
+  PCM_RETURN_IF_ERROR(summary_points.status());
   if (!call_status.ok()) return FromCall(call_status, remote.server);
-  if (!summary_points || !sink) {
-    return InternalError(
-        fmt::format("{}: the call ended OK without output or summary", remote.server));
+  if (!*summary_points) {
+    return InternalError(fmt::format("{}: the call ended OK without a summary", remote.server));
   }
-  if (points != *summary_points) {
-    return DataLossError(fmt::format("{}: received {} points, the summary says {}", remote.server,
-                                     points, *summary_points));
-  }
-  return sink->Commit();
+  return receiver.Commit(**summary_points, remote.server);
 }
 
 }  // namespace
+
+Result<RemoteSimplifyResult> RemoteSimplify(const RemoteOptions& remote, const RemoteInput& input,
+                                            const SimplifyOptions& options,
+                                            const RemoteOutput& output,
+                                            const std::function<void(const Progress&)>& on_progress,
+                                            int threads) {
+  PCM_RETURN_IF_ERROR(ValidateSimplifyOptions(options));
+  PCM_ASSIGN_OR_RETURN(std::unique_ptr<Upload> upload, OpenUpload(input, /*with_planes=*/false));
+  v1::JobRequest header = HeaderRequest(*upload, output, threads);
+  *header.mutable_header()->mutable_simplify() = wire::ToProto(options);
+  RemoteSimplifyResult result;
+  PCM_RETURN_IF_ERROR(RunRemoteJob(
+      remote, /*simplify=*/true, *upload, header, output, on_progress,
+      [&](const v1::JobResponse& response) {
+        result.summary = wire::FromProto(response.simplify_summary());
+        return result.summary.stats.output_points;
+      },
+      &result.transfer));
+  return result;
+}
 
 Result<RemoteSimplifyResult> RemoteSimplify(const RemoteOptions& remote, PointSource& source,
                                             const SimplifyOptions& options,
                                             const SinkFactory& open_sink,
                                             const std::function<void(const Progress&)>& on_progress,
                                             int threads) {
-  PCM_RETURN_IF_ERROR(ValidateSimplifyOptions(options));
-  FirstChunkAhead ahead(source);  // the header carries the origin the first point fixes
-  v1::JobRequest header = HeaderRequest(ahead, Attributes{}, threads);  // positions only
-  *header.mutable_header()->mutable_simplify() = wire::ToProto(options);
-  RemoteSimplifyResult result;
+  RemoteInput input;
+  input.source = &source;
+  RemoteOutput output;
+  output.open_sink = open_sink;
+  return RemoteSimplify(remote, input, options, output, on_progress, threads);
+}
+
+Result<RemoteRefineResult> RemoteRefine(const RemoteOptions& remote, const RemoteInput& input,
+                                        const RefineOptions& options, const RemoteOutput& output,
+                                        const std::function<void(const Progress&)>& on_progress,
+                                        int threads) {
+  PCM_RETURN_IF_ERROR(ValidateRefineOptions(options));
+  PCM_ASSIGN_OR_RETURN(std::unique_ptr<Upload> upload, OpenUpload(input, /*with_planes=*/true));
+  v1::JobRequest header = HeaderRequest(*upload, output, threads);
+  *header.mutable_header()->mutable_refine() = wire::ToProto(options);
+  RemoteRefineResult result;
   PCM_RETURN_IF_ERROR(RunRemoteJob(
-      remote, /*simplify=*/true, ahead, header, open_sink, on_progress,
+      remote, /*simplify=*/false, *upload, header, output, on_progress,
       [&](const v1::JobResponse& response) {
-        result.summary = wire::FromProto(response.simplify_summary());
+        result.summary = wire::FromProto(response.refine_summary());
         return result.summary.stats.output_points;
       },
       &result.transfer));
@@ -233,43 +228,17 @@ Result<RemoteRefineResult> RemoteRefine(const RemoteOptions& remote, PointSource
                                         const RefineOptions& options, const SinkFactory& open_sink,
                                         const std::function<void(const Progress&)>& on_progress,
                                         int threads) {
-  PCM_RETURN_IF_ERROR(ValidateRefineOptions(options));
-  FirstChunkAhead ahead(source);
-  v1::JobRequest header = HeaderRequest(ahead, source.info().attributes, threads);
-  *header.mutable_header()->mutable_refine() = wire::ToProto(options);
-  RemoteRefineResult result;
-  PCM_RETURN_IF_ERROR(RunRemoteJob(
-      remote, /*simplify=*/false, ahead, header, open_sink, on_progress,
-      [&](const v1::JobResponse& response) {
-        result.summary = wire::FromProto(response.refine_summary());
-        return result.summary.stats.output_points;
-      },
-      &result.transfer));
-  return result;
+  RemoteInput input;
+  input.source = &source;
+  RemoteOutput output;
+  output.open_sink = open_sink;
+  return RemoteRefine(remote, input, options, output, on_progress, threads);
 }
 
 namespace {
 
 // Pieces of the mesh file sent as CompareRequest.mesh_chunk (the proto's limit).
 constexpr size_t kMeshPieceBytes = size_t{1} << 20;
-
-struct FileCloser {
-  void operator()(std::FILE* file) const { std::fclose(file); }
-};
-using UniqueFile = std::unique_ptr<std::FILE, FileCloser>;
-
-Status FileError(const std::string& path, const char* what, int error_number) {
-  return {StatusCodeForErrno(error_number),
-          fmt::format("{}: cannot {}: {}", path, what, std::strerror(error_number))};
-}
-
-// The next piece of `file`, empty at its end.
-Result<std::string> ReadPiece(std::FILE* file, const std::string& path) {
-  std::string piece(kMeshPieceBytes, '\0');
-  piece.resize(std::fread(piece.data(), 1, piece.size(), file));
-  if (std::ferror(file)) return FileError(path, "read", errno);
-  return piece;
-}
 
 // The mesh_format for a mesh file starting with `start`, as ReadMesh tells formats apart: by the
 // first bytes, then by the extension.
@@ -295,9 +264,8 @@ struct MeshFile {
 Result<MeshFile> OpenMesh(const std::string& path) {
   MeshFile mesh{path, nullptr, "", ""};
   if (path.empty()) return mesh;
-  mesh.file.reset(std::fopen(path.c_str(), "rb"));
-  if (!mesh.file) return FileError(path, "open the mesh", errno);
-  PCM_ASSIGN_OR_RETURN(mesh.next_piece, ReadPiece(mesh.file.get(), path));
+  PCM_ASSIGN_OR_RETURN(mesh.file, OpenForReading(path, "the mesh"));
+  PCM_ASSIGN_OR_RETURN(mesh.next_piece, ReadPiece(mesh.file.get(), path, kMeshPieceBytes));
   PCM_ASSIGN_OR_RETURN(mesh.format, MeshFormatOf(path, mesh.next_piece));
   return mesh;
 }
@@ -320,7 +288,7 @@ Status UploadCompare(grpc::ClientWriter<v1::CompareRequest>& stream, PointSource
   while (!mesh.next_piece.empty()) {
     request.set_mesh_chunk(std::move(mesh.next_piece));
     if (!write()) return Status::Ok();
-    PCM_ASSIGN_OR_RETURN(mesh.next_piece, ReadPiece(mesh.file.get(), mesh.path));
+    PCM_ASSIGN_OR_RETURN(mesh.next_piece, ReadPiece(mesh.file.get(), mesh.path, kMeshPieceBytes));
   }
   for (PointSource* source : {&original, &test}) {
     const Attributes attributes = source->info().attributes;

@@ -1,12 +1,14 @@
-// The client side of the pcm service: streams a cloud to a server's Simplify or Refine and writes
-// the answer through the caller's sink (the same PLY writer as a local run, so the output file is
-// byte-identical), streams two clouds (and a mesh) to its Compare, and asks a server's health
-// service.
+// The client side of the pcm service: streams a cloud to a server's Simplify or Refine (as float
+// chunks, coded as .pcmz, or a .pcmz file as it is) and writes the answer through the caller's
+// sink (the same writer as a local run, so the output file is byte-identical) or, coded as .pcmz
+// by the server, to a file unchanged; streams two clouds (and a mesh) to its Compare, and asks a
+// server's health service.
 #pragma once
 
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include <grpcpp/grpcpp.h>
@@ -14,6 +16,7 @@
 #include "core/base/job_context.h"
 #include "core/base/status.h"
 #include "core/compare/compare.h"
+#include "core/io/pcmz_file.h"
 #include "core/io/point_stream.h"
 #include "core/pipeline/refine_job.h"
 #include "core/pipeline/simplify_job.h"
@@ -41,8 +44,35 @@ Result<std::shared_ptr<grpc::Channel>> MakeChannel(const RemoteOptions& options)
 struct TransferStats {
   uint64_t bytes_sent = 0;            // serialized request messages (HTTP/2 framing not counted)
   uint64_t bytes_received = 0;        // serialized response messages
-  double seconds_to_first_chunk = 0;  // from the call's start to the first output chunk (0: none)
+  double seconds_to_first_chunk = 0;  // from the call's start to the first output chunk or
+                                      // .pcmz piece (0: none)
   double seconds_total = 0;
+  bool pcmz_upload = false;  // the cloud went up as .pcmz
+  bool pcmz_output = false;  // the answer came down as .pcmz
+};
+
+// What a Simplify or Refine call sends up: a source, or a .pcmz file.
+struct RemoteInput {
+  // The cloud, sent as float chunks of 65,536 points. Not used with pcmz_file.
+  PointSource* source = nullptr;
+  // Set: the source's points go up coded as .pcmz on a grid of this step instead (positions
+  // rounded to it, in Morton order within each block of 65,536 points): several times smaller,
+  // and the same points for a cloud already on that grid and in that order.
+  std::optional<double> upload_precision;
+  // Not empty: this .pcmz file's bytes go up as they are, in pieces of 1 MiB (nothing is decoded
+  // on the client); the server reads them as it would read the file.
+  std::string pcmz_file;
+};
+
+// Where a Simplify or Refine call's answer goes.
+struct RemoteOutput {
+  // The points, received as float chunks, written through the sink this opens. Not used with
+  // pcmz_file.
+  SinkFactory open_sink;
+  // Not empty: the server codes the output as .pcmz with `pcmz`, and its pieces are written to
+  // this file unchanged (PcmzFrameWriter): the bytes the local run writes with the same coding.
+  std::string pcmz_file;
+  PcmzCoding pcmz;
 };
 
 struct RemoteSimplifyResult {
@@ -50,13 +80,20 @@ struct RemoteSimplifyResult {
   TransferStats transfer;
 };
 
-// Streams every chunk of `source` to the server's Simplify with `options`, opens the output with
-// `open_sink` when the server sends the output header, writes each output chunk, and commits
-// the sink only when the server ends the call with OK. `on_progress` (may be empty) hears the
-// server's progress, on the calling thread. `threads`: the job's threads, 0 = the server's own.
-// Errors: the source's own; the sink's; the server's status with its code and message
-// (UNAUTHENTICATED, which core has no code for, becomes UNKNOWN with the name in the message);
-// UNAVAILABLE when the server cannot be reached.
+// Streams `input` (positions only) to the server's Simplify with `options`, opens the output
+// when the server sends the output header, writes each output chunk or piece, and commits it
+// only when the server ends the call with OK. `on_progress` (may be empty) hears the server's
+// progress, on the calling thread. `threads`: the job's threads, 0 = the server's own.
+// Errors: the source's or the input file's own; INVALID_ARGUMENT for an upload_precision that is
+// not a positive number; the sink's or the output file's; the server's status with its code and
+// message (UNAUTHENTICATED, which core has no code for, becomes UNKNOWN with the name in the
+// message); UNAVAILABLE when the server cannot be reached.
+Result<RemoteSimplifyResult> RemoteSimplify(const RemoteOptions& remote, const RemoteInput& input,
+                                            const SimplifyOptions& options,
+                                            const RemoteOutput& output,
+                                            const std::function<void(const Progress&)>& on_progress,
+                                            int threads = 0);
+// The same for `source` sent as chunks, the answer written through `open_sink`.
 Result<RemoteSimplifyResult> RemoteSimplify(const RemoteOptions& remote, PointSource& source,
                                             const SimplifyOptions& options,
                                             const SinkFactory& open_sink,
@@ -70,6 +107,10 @@ struct RemoteRefineResult {
 
 // The same for the server's Refine. Sends the planes the source has (refine needs normals: open
 // the file with read_normals = true).
+Result<RemoteRefineResult> RemoteRefine(const RemoteOptions& remote, const RemoteInput& input,
+                                        const RefineOptions& options, const RemoteOutput& output,
+                                        const std::function<void(const Progress&)>& on_progress,
+                                        int threads = 0);
 Result<RemoteRefineResult> RemoteRefine(const RemoteOptions& remote, PointSource& source,
                                         const RefineOptions& options, const SinkFactory& open_sink,
                                         const std::function<void(const Progress&)>& on_progress,

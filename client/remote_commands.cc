@@ -49,34 +49,77 @@ void AddRemoteFlags(CLI::App& command, RemoteFlags& flags, bool server_required)
       ->capture_default_str();
 }
 
+void AddUploadFlags(CLI::App& command, RemoteFlags& flags) {
+  command.add_option("--upload-precision", flags.upload_precision,
+                     "With --server: send the input as .pcmz with positions on this grid step, "
+                     "in the cloud's units (lossless for a cloud on that grid)");
+}
+
 namespace {
 
-// One remote job as the CLI runs it: `call(remote options, source, sink factory, progress)`
-// streams it; the summary is printed with `json_of` or `text_of`, plus the transfer figures.
+// What the call sends: a .pcmz input as it is, else the source's points (coded on the client
+// with --upload-precision).
+Result<RemoteInput> InputFor(const std::string& input, PointSource& source,
+                             const RemoteFlags& flags) {
+  RemoteInput sent;
+  if (!source.info().format.starts_with("pcmz ")) {
+    sent.source = &source;
+    sent.upload_precision = flags.upload_precision;
+    return sent;
+  }
+  if (flags.upload_precision) {
+    return InvalidArgumentError("--upload-precision: " + input +
+                                " is .pcmz already, and is sent as it is");
+  }
+  sent.pcmz_file = input;
+  return sent;
+}
+
+// Where the answer goes: a .pcmz output as the server codes it, else through the PLY writer.
+RemoteOutput OutputFor(const std::string& output, const OutputFlags& flags, bool pcmz) {
+  RemoteOutput answer;
+  if (pcmz) {
+    answer.pcmz_file = output;
+    answer.pcmz = PcmzCodingOf(flags);
+  } else {
+    answer.open_sink = SinkTo(output, flags);
+  }
+  return answer;
+}
+
+nlohmann::json TransferJson(const std::string& server, const TransferStats& t) {
+  return {{"server", server},
+          {"bytes_sent", t.bytes_sent},
+          {"bytes_received", t.bytes_received},
+          {"upload", t.pcmz_upload ? "pcmz" : "chunks"},
+          {"download", t.pcmz_output ? "pcmz" : "chunks"},
+          {"seconds_to_first_chunk", t.seconds_to_first_chunk},
+          {"seconds_total", t.seconds_total}};
+}
+
+// One remote job as the CLI runs it: `call(remote options, input, output, progress)` streams
+// it; the summary is printed with `json_of` or `text_of`, plus the transfer figures.
 template <typename Call, typename JsonOf, typename TextOf>
 int RunRemoteJob(const char* command, const std::string& input, const std::string& output,
                  const OutputFlags& output_flags, ReadOptions read, bool json,
                  const RemoteFlags& flags, Call call, JsonOf json_of, TextOf text_of) {
   auto remote = ToRemoteOptions(flags);
   if (!remote.ok()) return Fail(remote.status());
-  if (const Result<bool> pcmz = WritesPcmz(output, output_flags); !pcmz.ok()) {
-    return Fail(pcmz.status());
-  }
+  const Result<bool> pcmz = WritesPcmz(output, output_flags);
+  if (!pcmz.ok()) return Fail(pcmz.status());
   auto source = OpenPointFile(input, read);
   if (!source.ok()) return Fail(source.status());
+  const Result<RemoteInput> sent = InputFor(input, **source, flags);
+  if (!sent.ok()) return Fail(sent.status());
   if (const Status writable = CheckOutputPath(output); !writable.ok()) return Fail(writable);
   ProgressBar bar(!json);
-  auto result = call(*remote, **source, SinkTo(output, output_flags),
+  auto result = call(*remote, *sent, OutputFor(output, output_flags, *pcmz),
                      [&](const Progress& p) { bar.Update(p); });
   if (!result.ok()) return Fail(result.status().WithContext(input));
   const TransferStats& t = result->transfer;
   if (json) {
     nlohmann::json j = json_of(result->summary);
-    j["remote"] = {{"server", flags.server},
-                   {"bytes_sent", t.bytes_sent},
-                   {"bytes_received", t.bytes_received},
-                   {"seconds_to_first_chunk", t.seconds_to_first_chunk},
-                   {"seconds_total", t.seconds_total}};
+    j["remote"] = TransferJson(flags.server, t);
     std::cout << j.dump(2) << "\n";
   } else {
     std::cout << fmt::format("pcm {}: {} -> {} (on {})\n", command, input, output, flags.server)
@@ -95,9 +138,9 @@ int RunRemoteSimplify(const std::string& input, const std::string& output,
                       bool json, const RemoteFlags& flags) {
   return RunRemoteJob(
       "simplify", input, output, output_flags, ReadOptions{.read_normals = false}, json, flags,
-      [&](const RemoteOptions& remote, PointSource& source, const SinkFactory& sink,
+      [&](const RemoteOptions& remote, const RemoteInput& sent, const RemoteOutput& answer,
           const auto& progress) {
-        return RemoteSimplify(remote, source, options, sink, progress, threads);
+        return RemoteSimplify(remote, sent, options, answer, progress, threads);
       },
       SummaryJson, SummaryText);
 }
@@ -107,9 +150,9 @@ int RunRemoteRefine(const std::string& input, const std::string& output,
                     bool json, const RemoteFlags& flags) {
   return RunRemoteJob(
       "refine", input, output, output_flags, ReadOptions{}, json, flags,
-      [&](const RemoteOptions& remote, PointSource& source, const SinkFactory& sink,
+      [&](const RemoteOptions& remote, const RemoteInput& sent, const RemoteOutput& answer,
           const auto& progress) {
-        return RemoteRefine(remote, source, options, sink, progress, threads);
+        return RemoteRefine(remote, sent, options, answer, progress, threads);
       },
       RefineJson, RefineText);
 }

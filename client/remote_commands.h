@@ -3,6 +3,7 @@
 #pragma once
 
 #include <memory>
+#include <optional>
 #include <string>
 
 #include <CLI/CLI.hpp>
@@ -15,18 +16,23 @@
 
 namespace pcm::client {
 
-// --server, --tls-ca, --auth-token-file and --timeout, shared by the remote-capable commands.
+// --server, --tls-ca, --auth-token-file and --timeout, shared by the remote-capable commands;
+// --upload-precision, for the commands that upload a dense cloud.
 struct RemoteFlags {
   std::string server;
   std::string tls_ca_file;
   std::string auth_token_file;
   double timeout_seconds = 0;
+  std::optional<double> upload_precision;  // send the input as .pcmz on this grid
 };
 void AddRemoteFlags(CLI::App& command, RemoteFlags& flags, bool server_required);
+// Adds --upload-precision.
+void AddUploadFlags(CLI::App& command, RemoteFlags& flags);
 
-// `pcm simplify IN OUT --server ADDR`: streams IN to the server and writes OUT with the same
-// writer as the local run; prints the same summary (JSON adds a "remote" object with the
-// transfer figures). Returns the exit code.
+// `pcm simplify IN OUT --server ADDR`: streams IN to the server (a .pcmz file as it is, else
+// its points as float chunks, or coded as .pcmz with --upload-precision) and writes OUT with the
+// same writer as the local run (a .pcmz output as the server coded it); prints the same summary
+// (JSON adds a "remote" object with the transfer figures). Returns the exit code.
 int RunRemoteSimplify(const std::string& input, const std::string& output,
                       const OutputFlags& output_flags, const SimplifyOptions& options, int threads,
                       bool json, const RemoteFlags& flags);

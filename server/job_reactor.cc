@@ -11,7 +11,10 @@
 #include "core/base/byte_size.h"
 #include "core/pipeline/refine_job.h"
 #include "core/pipeline/simplify_job.h"
+#include "server/job_output.h"
 #include "server/job_support.h"
+#include "server/pcmz_upload.h"
+#include "server/pcmz_wire.h"
 #include "server/read_ahead.h"
 #include "server/stream_source.h"
 #include "server/wire.h"
@@ -44,10 +47,23 @@ std::string Describe(const RefineOptions& o) {
   return text + fmt::format(" leaf_capacity {} max_rounds {}", o.leaf_capacity, o.max_rounds);
 }
 
+// How the cloud travels, for the log line: "" for chunks both ways.
+std::string Describe(const v1::JobHeader& header) {
+  std::string text = header.pcmz_input() ? " pcmz_input" : "";
+  if (header.has_pcmz_output()) {
+    const v1::PcmzOutput& out = header.pcmz_output();
+    text += " pcmz_output";
+    if (out.has_precision()) text += fmt::format(" precision {}", out.precision());
+  }
+  return text;
+}
+
 std::string FirstMessageName(const v1::JobRequest& request) {
   switch (request.kind_case()) {
     case v1::JobRequest::kChunk:
       return "a point chunk";
+    case v1::JobRequest::kPcmz:
+      return "a .pcmz piece";
     case v1::JobRequest::kEnd:
       return "the end marker";
     default:
@@ -56,7 +72,8 @@ std::string FirstMessageName(const v1::JobRequest& request) {
 }
 
 class JobReactor final : public grpc::ServerBidiReactor<v1::JobRequest, v1::JobResponse>,
-                         private RequestReader {
+                         private RequestReader,
+                         private ResponseWriter {
  public:
   JobReactor(grpc::CallbackServerContext* context, JobKind kind, const JobEnvironment& env)
       : context_(context),
@@ -93,26 +110,6 @@ class JobReactor final : public grpc::ServerBidiReactor<v1::JobRequest, v1::JobR
   void OnDone() override { delete this; }
 
  private:
-  // A sink that sends each chunk as a JobResponse.
-  class StreamSink final : public PointSink {
-   public:
-    StreamSink(JobReactor& job, Attributes attributes) : job_(job), attributes_(attributes) {}
-    Status Write(const PointBatch& chunk) override {
-      for (size_t begin = 0; begin < chunk.size(); begin += wire::kChunkPoints) {
-        v1::JobResponse message;
-        wire::EncodeChunk(chunk, begin, std::min(chunk.size(), begin + wire::kChunkPoints),
-                          attributes_, message.mutable_chunk());
-        if (!job_.Send(std::move(message), /*wait=*/true)) return job_.Stopped();
-      }
-      return Status::Ok();
-    }
-    Status Commit() override { return Status::Ok(); }  // the client commits on the summary
-
-   private:
-    JobReactor& job_;
-    Attributes attributes_;
-  };
-
   struct Record {
     std::string options;
     uint64_t points_in = 0;
@@ -141,22 +138,13 @@ class JobReactor final : public grpc::ServerBidiReactor<v1::JobRequest, v1::JobR
   }
 
   Status RunJob(Record& record) {
-    v1::JobRequest first;
-    PCM_ASSIGN_OR_RETURN(const bool got, Read(&first));
-    if (!got) return InvalidArgumentError("the stream closed before its header");
-    if (!first.has_header()) {
-      return InvalidArgumentError(
-          fmt::format("data before the header: the first message is {}; it must be the header",
-                      FirstMessageName(first)));
-    }
-    const v1::JobHeader& header = first.header();
-    const bool simplify = kind_ == JobKind::kSimplify;
-    if (header.options_case() == (simplify ? v1::JobHeader::kRefine : v1::JobHeader::kSimplify)) {
-      return InvalidArgumentError(simplify ? "header: refine options sent to Simplify"
-                                           : "header: simplify options sent to Refine");
-    }
+    PCM_ASSIGN_OR_RETURN(const v1::JobHeader header, ReadHeader());
     PCM_ASSIGN_OR_RETURN(StreamSourceOptions source_options,
                          CloudSourceOptions(header.cloud(), env_.config->max_points_per_job));
+    std::optional<PcmzCoding> pcmz_output;
+    if (header.has_pcmz_output()) {
+      PCM_ASSIGN_OR_RETURN(pcmz_output, wire::FromProto(header.pcmz_output()));
+    }
     JobContext context;
     context.cancelled = reads_.cancelled_flag();
     context.threads = JobThreads(*env_.config, header.threads());
@@ -165,36 +153,73 @@ class JobReactor final : public grpc::ServerBidiReactor<v1::JobRequest, v1::JobR
       *message.mutable_progress() = wire::ToProto(progress);
       Send(std::move(message), /*wait=*/false);
     };
-    v1::JobResponse summary;
-    if (simplify) {
-      PCM_ASSIGN_OR_RETURN(const SimplifyOptions options, wire::FromProto(header.simplify()));
-      record.options = Describe(options);
-      PCM_RETURN_IF_ERROR(MakeWorkDir(record));
-      StreamSource source(*this, std::move(source_options));  // positions only
-      Result<SimplifyJobSummary> done =
-          RunSimplifyJob(source, OpenSink(), options, context, Engine());
-      record.points_in = source.points_read();
-      if (!done.ok()) return done.status();
-      record.points_out = done->stats.output_points;
-      record.tiles = done->tiles;
-      record.peak_disk_bytes = done->peak_disk_bytes;
-      *summary.mutable_simplify_summary() = wire::ToProto(*done);
-    } else {
-      PCM_ASSIGN_OR_RETURN(const RefineOptions options, wire::FromProto(header.refine()));
-      record.options = Describe(options);
-      PCM_RETURN_IF_ERROR(MakeWorkDir(record));
-      source_options.info.attributes = {.normals = true, .features = true};
-      StreamSource source(*this, std::move(source_options));
-      Result<RefineJobSummary> done = RunRefineJob(source, OpenSink(), options, context, Engine());
-      record.points_in = source.points_read();
-      if (!done.ok()) return done.status();
-      record.points_out = done->stats.output_points;
-      record.tiles = done->tiles;
-      record.peak_disk_bytes = done->peak_disk_bytes;
-      *summary.mutable_refine_summary() = wire::ToProto(*done);
-    }
+    const SinkFactory sink = OpenResponseSink(*this, pcmz_output);
+    PCM_ASSIGN_OR_RETURN(v1::JobResponse summary,
+                         kind_ == JobKind::kSimplify
+                             ? RunSimplify(header, std::move(source_options), sink, context, record)
+                             : RunRefine(header, std::move(source_options), sink, context, record));
     if (!Send(std::move(summary), /*wait=*/true)) return Stopped();
     return Status::Ok();
+  }
+
+  // The header, first message of the stream, with options for this job's kind.
+  Result<v1::JobHeader> ReadHeader() {
+    v1::JobRequest first;
+    PCM_ASSIGN_OR_RETURN(const bool got, Read(&first));
+    if (!got) return InvalidArgumentError("the stream closed before its header");
+    if (!first.has_header()) {
+      return InvalidArgumentError(
+          fmt::format("data before the header: the first message is {}; it must be the header",
+                      FirstMessageName(first)));
+    }
+    const bool simplify = kind_ == JobKind::kSimplify;
+    const v1::JobHeader& header = first.header();
+    if (header.options_case() == (simplify ? v1::JobHeader::kRefine : v1::JobHeader::kSimplify)) {
+      return InvalidArgumentError(simplify ? "header: refine options sent to Simplify"
+                                           : "header: simplify options sent to Refine");
+    }
+    return std::move(*first.mutable_header());
+  }
+
+  // Simplify reads positions only.
+  Result<v1::JobResponse> RunSimplify(const v1::JobHeader& header,
+                                      StreamSourceOptions source_options, const SinkFactory& sink,
+                                      const JobContext& context, Record& record) {
+    PCM_ASSIGN_OR_RETURN(const SimplifyOptions options, wire::FromProto(header.simplify()));
+    record.options = Describe(options) + Describe(header);
+    PCM_RETURN_IF_ERROR(MakeWorkDir(record));
+    PCM_ASSIGN_OR_RETURN(std::unique_ptr<UploadSource> source,
+                         OpenUpload(*this, header, std::move(source_options)));
+    Result<SimplifyJobSummary> done = RunSimplifyJob(*source, sink, options, context, Engine());
+    record.points_in = source->points_read();
+    if (!done.ok()) return done.status();
+    record.points_out = done->stats.output_points;
+    record.tiles = done->tiles;
+    record.peak_disk_bytes = done->peak_disk_bytes;
+    v1::JobResponse summary;
+    *summary.mutable_simplify_summary() = wire::ToProto(*done);
+    return summary;
+  }
+
+  // Refine reads normals and feature tags too, as far as the input has them.
+  Result<v1::JobResponse> RunRefine(const v1::JobHeader& header, StreamSourceOptions source_options,
+                                    const SinkFactory& sink, const JobContext& context,
+                                    Record& record) {
+    PCM_ASSIGN_OR_RETURN(const RefineOptions options, wire::FromProto(header.refine()));
+    record.options = Describe(options) + Describe(header);
+    PCM_RETURN_IF_ERROR(MakeWorkDir(record));
+    source_options.info.attributes = {.normals = true, .features = true};
+    PCM_ASSIGN_OR_RETURN(std::unique_ptr<UploadSource> source,
+                         OpenUpload(*this, header, std::move(source_options)));
+    Result<RefineJobSummary> done = RunRefineJob(*source, sink, options, context, Engine());
+    record.points_in = source->points_read();
+    if (!done.ok()) return done.status();
+    record.points_out = done->stats.output_points;
+    record.tiles = done->tiles;
+    record.peak_disk_bytes = done->peak_disk_bytes;
+    v1::JobResponse summary;
+    *summary.mutable_refine_summary() = wire::ToProto(*done);
+    return summary;
   }
 
   Status MakeWorkDir(const Record& record) {
@@ -213,20 +238,6 @@ class JobReactor final : public grpc::ServerBidiReactor<v1::JobRequest, v1::JobR
     return engine;
   }
 
-  // Both jobs write positions, normals and feature tags.
-  SinkFactory OpenSink() {
-    return [this](const OutputHeader& header) -> Result<std::unique_ptr<PointSink>> {
-      const Attributes output{.normals = true, .features = true};
-      v1::JobResponse message;
-      v1::OutputHeader* out = message.mutable_output_header();
-      *out->mutable_attributes() = wire::ToProto(output);
-      for (const std::string& c : header.comments) out->add_comments(c);
-      *out->mutable_origin() = wire::ToProto(header.origin);
-      if (!Send(std::move(message), /*wait=*/true)) return Stopped();
-      return std::unique_ptr<PointSink>(std::make_unique<StreamSink>(*this, output));
-    };
-  }
-
   // Starts the next queued write unless one is in flight (gRPC allows one). Unlocks `lock`.
   void MaybeStartWrite(std::unique_lock<std::mutex>& lock) {
     const bool start = !write_in_flight_ && !write_failed_ && !outbox_.empty();
@@ -242,6 +253,11 @@ class JobReactor final : public grpc::ServerBidiReactor<v1::JobRequest, v1::JobR
   // RequestReader: the next message, reading ahead a few once the job asked for the first.
   Result<bool> Read(v1::JobRequest* request) override {
     return ReadForJob(reads_, request, env_, *context_);
+  }
+
+  // ResponseWriter: the output's messages, with backpressure.
+  bool SendOutput(v1::JobResponse message) override {
+    return Send(std::move(message), /*wait=*/true);
   }
 
   // Queues `message` for sending. wait: blocks while kWriteQueue messages wait already; else
@@ -271,7 +287,7 @@ class JobReactor final : public grpc::ServerBidiReactor<v1::JobRequest, v1::JobR
   // opposed to the client half-closing its side.
   bool CallEnded() const { return reads_.cancelled() || context_->IsCancelled(); }
 
-  Status Stopped() const { return StoppedStatus(env_, *context_); }
+  Status Stopped() const override { return StoppedStatus(env_, *context_); }
 
   grpc::CallbackServerContext* const context_;
   const JobKind kind_;

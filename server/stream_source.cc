@@ -9,10 +9,6 @@
 namespace pcm::server {
 namespace {
 
-// Declared counts above this are not used to reserve memory up front (a header cannot make the
-// server allocate what the stream never sends); the limit check still uses the full count.
-constexpr uint64_t kMaxReserveHint = uint64_t{1} << 27;
-
 StreamSourceOptions Delivering(StreamSourceOptions options) {
   options.info.attributes.normals &= options.declared.normals;
   options.info.attributes.features &= options.declared.features;
@@ -56,21 +52,26 @@ CloudChunks::CloudChunks(const StreamSourceOptions& options, uint64_t job_points
 Result<PointBatch> CloudChunks::Decode(const v1::PointChunk& chunk) {
   const wire::ChunkPosition position{chunks_, points_};
   PCM_ASSIGN_OR_RETURN(PointBatch batch, wire::DecodeChunk(chunk, declared_, wanted_, position));
+  PCM_RETURN_IF_ERROR(Count(batch.size(), fmt::format("chunk {}", position.chunk_index)));
+  return batch;
+}
+
+Status CloudChunks::Count(uint64_t points, std::string_view what) {
   ++chunks_;
-  points_ += batch.size();
+  points_ += points;
   if (declared_count_ && points_ > *declared_count_) {
     return InvalidArgumentError(
-        fmt::format("the header declared {} points, chunk {} brings the stream to {}",
-                    *declared_count_, position.chunk_index, points_));
+        fmt::format("the header declared {} points, {} brings the stream to {}", *declared_count_,
+                    what, points_));
   }
   const uint64_t job_points = job_points_before_ + points_;
   if (max_points_ > 0 && job_points > max_points_) {
     return ResourceExhaustedError(
-        fmt::format("chunk {} brings the job to {} points, over this server's limit of {} "
+        fmt::format("{} brings the job to {} points, over this server's limit of {} "
                     "(--max-points-per-job)",
-                    position.chunk_index, job_points, max_points_));
+                    what, job_points, max_points_));
   }
-  return batch;
+  return Status::Ok();
 }
 
 Status CloudChunks::CheckEnd(std::string_view ended) const {
@@ -115,6 +116,10 @@ Result<PointBatch> StreamSource::NextUnchecked() {
         if (!batch.empty()) return batch;
         break;  // an empty chunk: read on
       }
+      case v1::JobRequest::kPcmz:
+        return InvalidArgumentError(
+            fmt::format("a .pcmz piece after {} chunks, but the header did not set pcmz_input",
+                        chunks_.chunks()));
       case v1::JobRequest::KIND_NOT_SET:
         return InvalidArgumentError(
             fmt::format("message {} of the stream is empty (no header, chunk or end marker)",

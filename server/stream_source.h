@@ -40,6 +40,10 @@ struct StreamSourceOptions {
 Result<StreamSourceOptions> CloudSourceOptions(const v1::CloudHeader& cloud, uint64_t max_points,
                                                std::string_view field = "point_count");
 
+// Declared counts above this are not used to reserve memory up front (a header cannot make the
+// server allocate what the stream never sends); the limit check still uses the full count.
+inline constexpr uint64_t kMaxReserveHint = uint64_t{1} << 27;
+
 // One cloud's chunks, in order: decodes each (wire::DecodeChunk, naming the chunk) and counts
 // them against the declared count and the job's limit.
 class CloudChunks {
@@ -52,6 +56,8 @@ class CloudChunks {
   // RESOURCE_EXHAUSTED when the job's points pass max_points. An empty chunk gives an empty
   // batch.
   Result<PointBatch> Decode(const v1::PointChunk& chunk);
+  // Counts `points` more, which `what` brought ("block 3"), with Decode's checks.
+  Status Count(uint64_t points, std::string_view what);
   // At the cloud's end: INVALID_ARGUMENT when fewer points came than declared. `ended` says what
   // ended the cloud, for the message ("the stream ended").
   Status CheckEnd(std::string_view ended = "the stream ended") const;
@@ -69,18 +75,25 @@ class CloudChunks {
   uint64_t points_ = 0;
 };
 
+// A job's input as the job reads it: point chunks (StreamSource) or a .pcmz stream
+// (server/pcmz_upload.h).
+class UploadSource : public PointSource {
+ public:
+  virtual uint64_t points_read() const = 0;
+};
+
 // Reads chunks after the header until the end marker. Next() returns INVALID_ARGUMENT for a
 // second header, a malformed chunk (wire::DecodeChunk), more or fewer points than declared, and
 // input that ends without the end marker; RESOURCE_EXHAUSTED past max_points. Errors and the end
 // are sticky. info().attributes are the planes delivered (declared ∩ options.info.attributes).
-class StreamSource final : public PointSource {
+class StreamSource final : public UploadSource {
  public:
   StreamSource(RequestReader& reader, StreamSourceOptions options);
 
   const CloudInfo& info() const override { return options_.info; }
   Result<PointBatch> Next() override;
 
-  uint64_t points_read() const { return chunks_.points(); }
+  uint64_t points_read() const override { return chunks_.points(); }
 
  private:
   Result<PointBatch> NextUnchecked();
