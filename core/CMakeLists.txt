@@ -14,7 +14,7 @@ pcm_library(pcm_codec SOURCES codec/block_codec.cc codec/crc32c.cc codec/direct_
             codec/lattice_plane.cc
             codec/normal_coder.cc codec/pcmz_format.cc codec/pcmz_reader.cc codec/pcmz_stream.cc
             codec/range_coder.cc
-            DEPS pcm_geometry TBB::tbb)
+            DEPS pcm_octree TBB::tbb)
 pcm_library(pcm_io SOURCES io/file_reader.cc io/format_detect.cc io/io_errors.cc io/mesh_file.cc
             io/mesh_ply.cc io/off_format.cc io/ply_header.cc io/ply_reader.cc io/ply_records.cc
             io/ply_vertex_reader.cc io/ply_writer.cc io/output_file.cc io/pcmz_file.cc

@@ -8,8 +8,8 @@ cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release -DPCM_WERROR=ON
 cmake --build build
 ctest --test-dir build --output-on-failure
 
-core_tests='^(base|io|octree|tiles|sampling|features|simplify|refine|compare|render|pipeline)_test$'
+core_tests='^(base|codec|io|octree|tiles|sampling|features|simplify|refine|compare|render|pipeline)_test$'
 cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=Release -DPCM_SANITIZE=ON -DPCM_WERROR=ON
-cmake --build build-asan --target base_test io_test octree_test tiles_test sampling_test features_test \
+cmake --build build-asan --target base_test codec_test io_test octree_test tiles_test sampling_test features_test \
   simplify_test refine_test compare_test render_test pipeline_test
 ctest --test-dir build-asan -R "$core_tests" --output-on-failure
