@@ -1,41 +1,50 @@
 #include "core/codec/lattice_plane.h"
 
+#include <algorithm>
+#include <bit>
+#include <cstdlib>
+
 namespace pcm::codec {
 
 namespace {
 
-// count² × the covariance, exact: count Σ p pᵀ - (Σ p)(Σ p)ᵀ, over offsets from the first point.
+// count² × the covariance, exact: count Σ d dᵀ - (Σ d)(Σ d)ᵀ over the offsets d from the first
+// point, each shifted right (rounding down) until the largest fits 15 bits, so that every product
+// below fits 64 bits. Six entries: xx yy zz xy xz yz.
 struct Scatter {
-  __int128 m[3][3];
+  int64_t xx, yy, zz, xy, xz, yz;
 };
 
 Scatter ScatterOf(std::span<const GridPoint> points) {
-  int64_t sum[3] = {0, 0, 0};
-  int64_t products[3][3] = {};
-  const GridPoint& base = points[0];
+  int64_t largest = 0;
   for (const GridPoint& p : points) {
-    const int64_t d[3] = {p[0] - base[0], p[1] - base[1], p[2] - base[2]};
-    for (int i = 0; i < 3; ++i) {
-      sum[i] += d[i];
-      for (int j = 0; j < 3; ++j) products[i][j] += d[i] * d[j];
+    for (int a = 0; a < 3; ++a) largest = std::max(largest, std::abs(p[a] - points[0][a]));
+  }
+  const int shift =
+      std::max(0, static_cast<int>(std::bit_width(static_cast<uint64_t>(largest))) - 15);
+  int64_t sum[3] = {0, 0, 0}, products[6] = {0, 0, 0, 0, 0, 0};
+  for (const GridPoint& p : points) {
+    int64_t d[3];
+    for (int a = 0; a < 3; ++a) {
+      d[a] = (p[a] - points[0][a]) >> shift;
+      sum[a] += d[a];
     }
+    products[0] += d[0] * d[0];
+    products[1] += d[1] * d[1];
+    products[2] += d[2] * d[2];
+    products[3] += d[0] * d[1];
+    products[4] += d[0] * d[2];
+    products[5] += d[1] * d[2];
   }
   const int64_t n = static_cast<int64_t>(points.size());
-  Scatter s;
-  for (int i = 0; i < 3; ++i) {
-    for (int j = 0; j < 3; ++j) {
-      s.m[i][j] = __int128{n} * products[i][j] - __int128{sum[i]} * sum[j];
-    }
-  }
-  return s;
+  return {n * products[0] - sum[0] * sum[0], n * products[1] - sum[1] * sum[1],
+          n * products[2] - sum[2] * sum[2], n * products[3] - sum[0] * sum[1],
+          n * products[4] - sum[0] * sum[2], n * products[5] - sum[1] * sum[2]};
 }
 
-__int128 Spread(const Scatter& s, const LatticeVector& v) {
-  __int128 total = 0;
-  for (int i = 0; i < 3; ++i) {
-    for (int j = 0; j < 3; ++j) total += s.m[i][j] * v[i] * v[j];
-  }
-  return total;
+int64_t Spread(const Scatter& s, const LatticeVector& v) {
+  return s.xx * v[0] * v[0] + s.yy * v[1] * v[1] + s.zz * v[2] * v[2] +
+         2 * (s.xy * v[0] * v[1] + s.xz * v[0] * v[2] + s.yz * v[1] * v[2]);
 }
 
 int64_t Norm2(const LatticeVector& v) { return v[0] * v[0] + v[1] * v[1] + v[2] * v[2]; }

@@ -27,7 +27,7 @@ struct LatticePlane {
   }
 };
 
-// The plane through `points` (at least 3; coordinates within ±2^24 of each other).
+// The plane through `points` (at least 3; coordinates within ±2^24 of each other; up to 17).
 LatticePlane FitLatticePlane(std::span<const GridPoint> points);
 
 }  // namespace pcm::codec
