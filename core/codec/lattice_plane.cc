@@ -49,10 +49,17 @@ int64_t Spread(const Scatter& s, const LatticeVector& v) {
 
 int64_t Norm2(const LatticeVector& v) { return v[0] * v[0] + v[1] * v[1] + v[2] * v[2]; }
 
-// Whether a spreads the points less than b, per unit length (exact; ties keep b).
-bool Flatter(const Scatter& s, const LatticeVector& a, const LatticeVector& b) {
-  return Spread(s, a) * Norm2(b) < Spread(s, b) * Norm2(a);
-}
+// A direction with its spread and squared length, worked out once.
+struct Candidate {
+  LatticeVector v;
+  int64_t spread, norm2;
+  Candidate(const Scatter& s, const LatticeVector& direction)
+      : v(direction), spread(Spread(s, direction)), norm2(Norm2(direction)) {}
+  // Whether this spreads the points less than `other`, per unit length (exact; ties keep other).
+  bool FlatterThan(const Candidate& other) const {
+    return spread * other.norm2 < other.spread * norm2;
+  }
+};
 
 // The 13 directions with components in {-1, 0, 1}, one of each ± pair, times 8 (so that the
 // unit moves after are steps of about 7°).
@@ -74,24 +81,27 @@ constexpr std::array<LatticeVector, 13> kStarts = {{{8, 0, 0},
 
 LatticePlane FitLatticePlane(std::span<const GridPoint> points) {
   const Scatter s = ScatterOf(points);
-  LatticeVector best = kStarts[0];
+  Candidate best(s, kStarts[0]);
   for (size_t k = 1; k < kStarts.size(); ++k) {
-    if (Flatter(s, kStarts[k], best)) best = kStarts[k];
+    const Candidate candidate(s, kStarts[k]);
+    if (candidate.FlatterThan(best)) best = candidate;
   }
   for (int round = 0; round < 8; ++round) {
-    LatticeVector moved = best;
+    Candidate moved = best;
     for (int axis = 0; axis < 3; ++axis) {
       for (int step : {-1, 1}) {
-        LatticeVector candidate = best;
-        candidate[axis] += step;
-        if (Norm2(candidate) > 0 && Flatter(s, candidate, moved)) moved = candidate;
+        LatticeVector direction = best.v;
+        direction[axis] += step;
+        if (Norm2(direction) == 0) continue;
+        const Candidate candidate(s, direction);
+        if (candidate.FlatterThan(moved)) moved = candidate;
       }
     }
-    if (moved == best) break;
+    if (moved.v == best.v) break;
     best = moved;
   }
   LatticePlane plane;
-  plane.normal = best;
+  plane.normal = best.v;
   plane.count = static_cast<int64_t>(points.size());
   for (const GridPoint& p : points) {
     for (int a = 0; a < 3; ++a) plane.twice_sum[a] += 2 * p[a];
