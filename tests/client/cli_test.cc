@@ -56,6 +56,57 @@ TEST(CliTest, SampleSimplifyInfoOnTheBunny) {
   EXPECT_NE(info.out.find("normals, feature"), std::string::npos) << info.out;
 }
 
+// .pcmz as a user meets it: written by simplify, read by info, decode and refine; any cloud
+// through encode; a damaged file refused with no output left.
+TEST(CliTest, PcmzThroughEveryCommand) {
+  testing::ScratchDir dir;
+  const std::string dense = dir.File("fandisk.ply"), pcmz = dir.File("fandisk-10.pcmz");
+  ASSERT_EQ(Pcm("sample " + testing::DataPath("fandisk.off") + " " + dense + " --points 100000")
+                .exit_code,
+            0);
+  CommandRun simplify = Pcm("simplify " + dense + " " + pcmz + " --rate 0.1");
+  ASSERT_EQ(simplify.exit_code, 0) << simplify.out;
+
+  CommandRun info = Pcm("info " + pcmz + " --json");
+  ASSERT_EQ(info.exit_code, 0) << info.out;
+  const auto facts = nlohmann::json::parse(info.out);
+  EXPECT_EQ(facts["points"], 10000);
+  EXPECT_EQ(facts["format"], "pcmz 1");
+  EXPECT_EQ(facts["pcmz"]["original_points"], 100000);
+  EXPECT_GT(facts["pcmz"]["step"].get<double>(), 0);
+  EXPECT_LT(facts["pcmz"]["bits_per_point"].get<double>(), 25.0);
+  EXPECT_TRUE(facts["normals"] && facts["features"]);
+
+  ASSERT_EQ(Pcm("decode " + pcmz + " " + dir.File("decoded.ply")).exit_code, 0);
+  auto decoded = ReadPointFile(dir.File("decoded.ply"));
+  ASSERT_TRUE(decoded.ok()) << decoded.status().ToString();
+  EXPECT_EQ(decoded->size(), 10000u);
+  CommandRun refine = Pcm("refine " + pcmz + " " + dir.File("refined.ply") + " --rate 1 --json");
+  ASSERT_EQ(refine.exit_code, 0) << refine.out;
+  EXPECT_EQ(nlohmann::json::parse(refine.out)["output_points"], 100000);
+
+  CommandRun encode = Pcm("encode " + dense + " " + dir.File("dense.pcmz") + " --json");
+  ASSERT_EQ(encode.exit_code, 0) << encode.out;
+  EXPECT_EQ(nlohmann::json::parse(encode.out)["points"], 100000);
+  ASSERT_EQ(Pcm("decode " + dir.File("dense.pcmz") + " " + dir.File("dense-back.ply")).exit_code,
+            0);
+
+  const std::string bytes = testing::ReadFileBytes(pcmz);
+  testing::WriteFile(dir.File("cut.pcmz"), bytes.substr(0, bytes.size() * 2 / 3));
+  for (const std::string& command :
+       {"decode " + dir.File("cut.pcmz") + " " + dir.File("cut.ply"),
+        "refine " + dir.File("cut.pcmz") + " " + dir.File("cut.ply") + " --rate 1"}) {
+    CommandRun cut = Pcm(command);
+    EXPECT_EQ(cut.exit_code, 1) << cut.out;
+    EXPECT_NE(cut.out.find("cut.pcmz: byte "), std::string::npos) << cut.out;
+    EXPECT_FALSE(std::filesystem::exists(dir.File("cut.ply"))) << command;
+  }
+  CommandRun wrong = Pcm("simplify " + dense + " " + dir.File("x.ply") + " --precision 0.001");
+  EXPECT_EQ(wrong.exit_code, 1);
+  EXPECT_NE(wrong.out.find("--precision applies to .pcmz output only"), std::string::npos)
+      << wrong.out;
+}
+
 TEST(CliTest, ErrorsNameTheProblemAndExitNonZero) {
   testing::ScratchDir dir;
   const std::string bad = dir.File("bad.xyz");
