@@ -16,19 +16,20 @@ class BitModel {
  public:
   uint32_t p0() const { return p0_; }
   void Update(bool bit) {
-    const int shift = 4 + (seen_ > 15) + (seen_ > 31);
-    if (seen_ < 32) ++seen_;
+    const int shift = kShifts[seen_];
+    seen_ += seen_ < 32;
+    // The shift never goes below 4, so p0 stays within [15, 65521]: never certain.
     if (bit) {
       p0_ -= p0_ >> shift;
     } else {
       p0_ += (65536 - p0_) >> shift;
     }
-    // Never certain: both decisions keep at least 32 / 65536.
-    if (p0_ < 32) p0_ = 32;
-    if (p0_ > 65536 - 32) p0_ = 65536 - 32;
   }
 
  private:
+  // 4 for the first 16 decisions, 5 for the next 16, then 6.
+  static constexpr uint8_t kShifts[33] = {4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 5,
+                                          5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 6};
   uint32_t p0_ = 32768;
   uint8_t seen_ = 0;
 };
