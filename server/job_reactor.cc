@@ -116,6 +116,17 @@ class JobReactor final : public grpc::ServerBidiReactor<v1::JobRequest, v1::JobR
     uint64_t points_out = 0;
     uint64_t tiles = 1;  // as the engine cut the cloud (a refine job: the most in a round)
     uint64_t peak_disk_bytes = 0;
+
+    // Takes in what a finished simplify or refine job reports, for the log line.
+    template <typename Summary>
+    Status Take(const UploadSource& source, const Result<Summary>& done) {
+      points_in = source.points_read();
+      if (!done.ok()) return done.status();
+      points_out = done->stats.output_points;
+      tiles = done->tiles;
+      peak_disk_bytes = done->peak_disk_bytes;
+      return Status::Ok();
+    }
   };
 
   void Run() {
@@ -191,11 +202,7 @@ class JobReactor final : public grpc::ServerBidiReactor<v1::JobRequest, v1::JobR
     PCM_ASSIGN_OR_RETURN(std::unique_ptr<UploadSource> source,
                          OpenUpload(*this, header, std::move(source_options)));
     Result<SimplifyJobSummary> done = RunSimplifyJob(*source, sink, options, context, Engine());
-    record.points_in = source->points_read();
-    if (!done.ok()) return done.status();
-    record.points_out = done->stats.output_points;
-    record.tiles = done->tiles;
-    record.peak_disk_bytes = done->peak_disk_bytes;
+    PCM_RETURN_IF_ERROR(record.Take(*source, done));
     v1::JobResponse summary;
     *summary.mutable_simplify_summary() = wire::ToProto(*done);
     return summary;
@@ -212,11 +219,7 @@ class JobReactor final : public grpc::ServerBidiReactor<v1::JobRequest, v1::JobR
     PCM_ASSIGN_OR_RETURN(std::unique_ptr<UploadSource> source,
                          OpenUpload(*this, header, std::move(source_options)));
     Result<RefineJobSummary> done = RunRefineJob(*source, sink, options, context, Engine());
-    record.points_in = source->points_read();
-    if (!done.ok()) return done.status();
-    record.points_out = done->stats.output_points;
-    record.tiles = done->tiles;
-    record.peak_disk_bytes = done->peak_disk_bytes;
+    PCM_RETURN_IF_ERROR(record.Take(*source, done));
     v1::JobResponse summary;
     *summary.mutable_refine_summary() = wire::ToProto(*done);
     return summary;
