@@ -28,7 +28,8 @@ struct PcmzEncodeOptions {
   std::vector<std::string> comments;
 };
 
-// The points a block's grid step is derived from, and the share of their spacing it is.
+// The default grid step as a share of the point spacing: on the bunny at 10 %, 1/10 costs the
+// refined cloud 0.04 dB of D1 (1/8: 0.06, 1/6: 0.10).
 inline constexpr double kStepPerSpacing = 1.0 / 10;
 
 // The default grid step for a cloud whose first points are `positions`: kStepPerSpacing of the
