@@ -18,7 +18,7 @@ class MemoryBytes final : public ByteSource {
   explicit MemoryBytes(std::vector<uint8_t> bytes) : bytes_(std::move(bytes)) {}
   Result<size_t> Read(std::span<uint8_t> out) override {
     const size_t n = std::min(out.size(), bytes_.size() - at_);
-    std::memcpy(out.data(), bytes_.data() + at_, n);
+    if (n > 0) std::memcpy(out.data(), bytes_.data() + at_, n);  // an empty vector's data() is null
     at_ += n;
     return n;
   }
