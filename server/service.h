@@ -1,4 +1,4 @@
-// The PointCloudService: a thin adapter from gRPC streams to core jobs (ARCHITECTURE.md). One
+// The PointCloudService: a thin adapter from gRPC streams to core jobs (docs/architecture.md). One
 // callback reactor per stream, which never blocks in its callbacks; the job itself runs on a
 // worker thread and pulls the client's messages as it needs them (job_reactor.h for Simplify
 // and Refine, compare_reactor.h for Compare).

@@ -1,4 +1,4 @@
-// The standard cloud-to-cloud metrics of ALGORITHMS.md §5: symmetric Chamfer and Hausdorff
+// The standard cloud-to-cloud metrics of docs/algorithms.md §5: symmetric Chamfer and Hausdorff
 // distances, and MPEG-style D1 (point-to-point) and D2 (point-to-plane) PSNR.
 #pragma once
 

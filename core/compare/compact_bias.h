@@ -1,4 +1,4 @@
-// Compact vs original (ALGORITHMS.md §5, thesis §6.1): capacity of representation and the
+// Compact vs original (docs/algorithms.md §5, thesis §6.1): capacity of representation and the
 // normalised bias δ, overall and by feature class of the compact points (Table 12 layout).
 #pragma once
 

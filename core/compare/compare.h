@@ -1,4 +1,4 @@
-// `pcm compare`: a test cloud (compact or refined) against its original (ALGORITHMS.md §5,
+// `pcm compare`: a test cloud (compact or refined) against its original (docs/algorithms.md §5,
 // thesis ch. 6), with the thesis's normalised reports and today's standard metrics.
 //
 //   auto report = Compare(original, test, mesh_or_null, CompareOptions{});

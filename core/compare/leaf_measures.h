@@ -1,4 +1,4 @@
-// What refined-vs-original comparison measures in each octree leaf (ALGORITHMS.md §5, thesis
+// What refined-vs-original comparison measures in each octree leaf (docs/algorithms.md §5, thesis
 // §6.2.2): the class, λ0, a crease's angle and a corner's solid angle.
 #pragma once
 

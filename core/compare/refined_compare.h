@@ -1,4 +1,4 @@
-// Refined vs original (ALGORITHMS.md §5, thesis §6.2): feature loss and feature accuracy over the
+// Refined vs original (docs/algorithms.md §5, thesis §6.2): feature loss and feature accuracy over the
 // original's octree leaves (Tables 13–14 layout).
 #pragma once
 

@@ -1,4 +1,4 @@
-// Leaf classification (ALGORITHMS.md §2, thesis Table 6), refined by a robust plane fit.
+// Leaf classification (docs/algorithms.md §2, thesis Table 6), refined by a robust plane fit.
 #pragma once
 
 #include <cstdint>

@@ -1,4 +1,4 @@
-// Principal component analysis of a point set (ALGORITHMS.md §2).
+// Principal component analysis of a point set (docs/algorithms.md §2).
 #pragma once
 
 #include <cstdint>

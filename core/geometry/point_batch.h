@@ -15,7 +15,7 @@ namespace pcm {
 using Vec3f = Eigen::Vector3f;
 using Vec3d = Eigen::Vector3d;
 
-// The feature tag every simplified point carries (ALGORITHMS.md §2); the PLY `feature` values.
+// The feature tag every simplified point carries (docs/algorithms.md §2); the PLY `feature` values.
 enum class Feature : uint8_t { kFlat = 0, kCrease = 1, kCorner = 2 };
 inline constexpr int kFeatureCount = 3;
 const char* FeatureName(Feature feature);

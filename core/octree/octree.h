@@ -1,4 +1,4 @@
-// The octree of ALGORITHMS.md §1, with nodes in flat arrays keyed by NodeKey.
+// The octree of docs/algorithms.md §1, with nodes in flat arrays keyed by NodeKey.
 #pragma once
 
 #include <algorithm>
@@ -31,7 +31,7 @@ struct Cube {
   Vec3d min = Vec3d::Zero();
   double side = 1.0;
 
-  // The cube of ALGORITHMS.md §1 around `box`: side = largest extent * (1 + 2 * margin), centred
+  // The cube of docs/algorithms.md §1 around `box`: side = largest extent * (1 + 2 * margin), centred
   // on the box centre, computed in double. A box of zero extent (a single distinct point) gets
   // side max(1, 2^-20 * largest |centre coordinate|), so the point sits mid-cube even at huge
   // coordinates; an empty box gets the default cube (min 0, side 1).
@@ -146,7 +146,7 @@ class Octree {
   // O(log leaves).
   int64_t FindLeafContaining(NodeKey key) const;
 
-  // Face (6 directions) and edge (12 directions) neighbours of leaf `leaf` (ALGORITHMS.md §1):
+  // Face (6 directions) and edge (12 directions) neighbours of leaf `leaf` (docs/algorithms.md §1):
   // in each direction, the leaf at the same or a coarser level that contains the adjacent
   // cell at this leaf's level. Indices into leaves(), ascending, without duplicates.
   // Replaces the contents of `out`. Thread-safe (const). Searches start at `leaf`, so the cost is

@@ -1,4 +1,4 @@
-// The tiled engine's settings, shared by every job (ARCHITECTURE.md "One job, end to end"): how
+// The tiled engine's settings, shared by every job (docs/architecture.md "One job, end to end"): how
 // much memory a job may hold, and where its temporary files go.
 #pragma once
 

@@ -1,4 +1,4 @@
-// What every job's entry point shares (ARCHITECTURE.md "One job, end to end").
+// What every job's entry point shares (docs/architecture.md "One job, end to end").
 #pragma once
 
 #include <functional>

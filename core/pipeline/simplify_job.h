@@ -1,4 +1,4 @@
-// One simplify job end to end (ARCHITECTURE.md "One job, end to end"): a chunked source in, a
+// One simplify job end to end (docs/architecture.md "One job, end to end"): a chunked source in, a
 // chunked sink out, a summary back. The CLI's embedded mode and the server both run this.
 #pragma once
 

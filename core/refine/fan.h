@@ -1,4 +1,4 @@
-// A point's virtual triangle fan (ALGORITHMS.md §4): the one-ring a mesh would give it, found
+// A point's virtual triangle fan (docs/algorithms.md §4): the one-ring a mesh would give it, found
 // among nearby points. Loop's rules then apply to the fan's spokes as to a mesh's edges.
 #pragma once
 
@@ -18,7 +18,7 @@ struct Fan {
   std::array<uint32_t, kMaxFanSize> ring{};
   uint8_t size = 0;
   // Bit i set: the angular gap from ring[i] to ring[i + 1 mod size] is open (no triangle),
-  // because it spans more than 160° (ALGORITHMS.md §4) or the ring has fewer than 3 points.
+  // because it spans more than 160° (docs/algorithms.md §4) or the ring has fewer than 3 points.
   uint8_t open = 0;
 
   bool GapOpen(int i) const { return (open >> i) & 1; }

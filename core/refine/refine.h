@@ -1,4 +1,4 @@
-// Refinement (ALGORITHMS.md §4, thesis ch. 5): a compact cloud becomes dense again by Loop's
+// Refinement (docs/algorithms.md §4, thesis ch. 5): a compact cloud becomes dense again by Loop's
 // subdivision rules applied on virtual triangle fans, round after round on a shifted octree, with
 // every new point brought back onto the locally fitted surface so the model does not shrink.
 #pragma once
@@ -24,7 +24,7 @@ struct RefineOptions {
   std::optional<uint64_t> target_points;
   std::optional<double> rate;
   std::optional<uint64_t> original_points;
-  // Octree leaves gather each fan's candidates; ALGORITHMS.md §4 wants leaves of 4–12 points.
+  // Octree leaves gather each fan's candidates; docs/algorithms.md §4 wants leaves of 4–12 points.
   int leaf_capacity = 12;
   int max_rounds = 8;
   FanOptions fan{};

@@ -1,4 +1,4 @@
-// Refinement round by round over a cloud in tiles (the tiled engine, ARCHITECTURE.md "One job,
+// Refinement round by round over a cloud in tiles (the tiled engine, docs/architecture.md "One job,
 // end to end"): each round's cloud is cut into tiles of that round's octree, and a tile's points
 // make their spokes' new points with two rings of the tree's leaves around it, read from the
 // tiles beside it through a global index of leaves. The output is Refine's, byte for byte.
@@ -19,7 +19,7 @@
 namespace pcm {
 
 // How far a round's cube is moved (down on every axis, and grown as much) from the cube around
-// the round's box: 0.4 of the previous round's median leaf side (ALGORITHMS.md §4); 0 for the
+// the round's box: 0.4 of the previous round's median leaf side (docs/algorithms.md §4); 0 for the
 // first round (previous_leaf_side 0).
 double RefineRoundShift(double previous_leaf_side);
 

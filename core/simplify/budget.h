@@ -1,4 +1,4 @@
-// Reaching the requested rate (ALGORITHMS.md §3, "treat it as a budget"): every leaf has a
+// Reaching the requested rate (docs/algorithms.md §3, "treat it as a budget"): every leaf has a
 // minimum and a weight by feature and flatness, and the target is spread over the leaves so
 // that the total is met exactly.
 //

@@ -1,7 +1,7 @@
 // The points flat regions keep: one original point per occupied cell of a uniform grid, with
 // the cell size searched so that the cells number the flat budget. At rates below one point a
 // leaf, per-leaf rounding leaves holes wherever neighbouring leaves all round down; a grid
-// spaces the kept points as evenly as a voxel grid does (ALGORITHMS.md §3: "flat leaves are
+// spaces the kept points as evenly as a voxel grid does (docs/algorithms.md §3: "flat leaves are
 // merged with flat neighbours"), while keeping original points rather than centroids.
 //
 // The grid is one over the whole cloud, which the tiled engine holds as tiles (nodes of the

@@ -1,4 +1,4 @@
-// Which points represent a leaf in the compact cloud (ALGORITHMS.md §3, thesis §4.4.3–4.4.5).
+// Which points represent a leaf in the compact cloud (docs/algorithms.md §3, thesis §4.4.3–4.4.5).
 #pragma once
 
 #include <array>
@@ -44,7 +44,7 @@ void SelectLeafPoints(std::span<const Vec3f> points, const LeafGeometry& geometr
                       int8_t sign, PointBatch& out);
 
 // How many points leaves keep, relative to each other (thesis §4.4.3–4.4.5, turned into a budget:
-// ALGORITHMS.md §3).
+// docs/algorithms.md §3).
 struct KeepCounts {
   double flat_two_above_l0 = 0.03;     // §4.4.3: two points when λ0 > 0.03 ...
   double flat_three_above_l0 = 0.075;  // ... and three when λ0 > 0.075

@@ -1,4 +1,4 @@
-// Consistent normal orientation over the leaves (ALGORITHMS.md §3, thesis §4.4.7): each
+// Consistent normal orientation over the leaves (docs/algorithms.md §3, thesis §4.4.7): each
 // connected part starts at its highest leaf, whose normal is made to point to +z, and the
 // orientation spreads to neighbouring leaves, most reliable link first (as Hoppe's MST does).
 //

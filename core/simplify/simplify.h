@@ -1,4 +1,4 @@
-// Feature-aware simplification (ALGORITHMS.md §1–3): octree, per-leaf PCA and classes, special
+// Feature-aware simplification (docs/algorithms.md §1–3): octree, per-leaf PCA and classes, special
 // leaves resolved by their neighbours, normals oriented over the leaf graph, the requested rate
 // met exactly as a budget, and per-leaf point selection by feature.
 #pragma once

@@ -1,4 +1,4 @@
-// Neighbours and Adjacent against brute force (ALGORITHMS.md §1).
+// Neighbours and Adjacent against brute force (docs/algorithms.md §1).
 #include <gtest/gtest.h>
 
 #include <algorithm>

@@ -1,4 +1,4 @@
-// Loop's stencils on regular configurations (ALGORITHMS.md §4).
+// Loop's stencils on regular configurations (docs/algorithms.md §4).
 #include <cmath>
 #include <numbers>
 #include <vector>
