@@ -1,5 +1,5 @@
-// Refined vs original (docs/algorithms.md §5, thesis §6.2): feature loss and feature accuracy over the
-// original's octree leaves (Tables 13–14 layout).
+// Refined vs original (docs/algorithms.md §5, thesis §6.2): feature loss and feature accuracy over
+// the original's octree leaves (Tables 13–14 layout).
 #pragma once
 
 #include <array>

@@ -1,7 +1,7 @@
-// A node's identity in the octree: its level and octant path a1..am (docs/algorithms.md §1), packed as
-// a locational code with a sentinel bit: value = (1 << 3*level) | path. The root is 1.
-// Octant bits are (x, y, z) from high to low, so de-interleaving the path gives the node's
-// integer cell (x, y, z) at its level. Keys of one level sort in Morton order.
+// A node's identity in the octree: its level and octant path a1..am (docs/algorithms.md §1), packed
+// as a locational code with a sentinel bit: value = (1 << 3*level) | path. The root is 1. Octant
+// bits are (x, y, z) from high to low, so de-interleaving the path gives the node's integer cell
+// (x, y, z) at its level. Keys of one level sort in Morton order.
 #pragma once
 
 #include <array>

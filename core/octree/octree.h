@@ -31,9 +31,9 @@ struct Cube {
   Vec3d min = Vec3d::Zero();
   double side = 1.0;
 
-  // The cube of docs/algorithms.md §1 around `box`: side = largest extent * (1 + 2 * margin), centred
-  // on the box centre, computed in double. A box of zero extent (a single distinct point) gets
-  // side max(1, 2^-20 * largest |centre coordinate|), so the point sits mid-cube even at huge
+  // The cube of docs/algorithms.md §1 around `box`: side = largest extent * (1 + 2 * margin),
+  // centred on the box centre, computed in double. A box of zero extent (a single distinct point)
+  // gets side max(1, 2^-20 * largest |centre coordinate|), so the point sits mid-cube even at huge
   // coordinates; an empty box gets the default cube (min 0, side 1).
   // REQUIRES: a finite box, margin >= 0.
   static Cube Around(const Box3f& box, double margin);

@@ -1,5 +1,5 @@
-// The tiled engine's settings, shared by every job (docs/architecture.md "One job, end to end"): how
-// much memory a job may hold, and where its temporary files go.
+// The tiled engine's settings, shared by every job (docs/architecture.md "One job, end to end"):
+// how much memory a job may hold, and where its temporary files go.
 #pragma once
 
 #include <cstdint>

@@ -1,5 +1,6 @@
 // The surface near a point, fitted to its neighbours: how refinement brings Loop's approximating
-// new points back onto the scanned surface instead of letting the model shrink (docs/algorithms.md §4).
+// new points back onto the scanned surface instead of letting the model shrink (docs/algorithms.md
+// §4).
 #pragma once
 
 #include <span>

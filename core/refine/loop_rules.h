@@ -1,5 +1,5 @@
-// Loop's subdivision stencils (docs/algorithms.md §4, thesis §5.2.3), as pure functions on points, so
-// that the refinement applies them to virtual triangle fans and the tests check them alone.
+// Loop's subdivision stencils (docs/algorithms.md §4, thesis §5.2.3), as pure functions on points,
+// so that the refinement applies them to virtual triangle fans and the tests check them alone.
 #pragma once
 
 #include <span>
@@ -28,8 +28,8 @@ Vec3d LoopCreaseVertexPoint(const Vec3d& c, const Vec3d& a, const Vec3d& b);
 // thesis prints 1/5; with 1/4 a regular crease (θ = π/3) gives 3/8 and the standard stencil.
 double BiermannGamma(double theta);
 
-// θ for a sector of `triangles` triangles around a crease or corner vertex, as docs/algorithms.md §4
-// takes it: π / k on a smooth crease, α / k at a convex corner whose sector spans the angle α,
+// θ for a sector of `triangles` triangles around a crease or corner vertex, as docs/algorithms.md
+// §4 takes it: π / k on a smooth crease, α / k at a convex corner whose sector spans the angle α,
 // (π - α) / k at a concave one.
 double SectorTheta(int triangles, bool corner, double alpha, bool concave);
 

@@ -71,9 +71,9 @@ int64_t CreaseNeighbourOpposite(const Cloud& cloud, const Fan& fan, uint32_t cen
   return best;
 }
 
-// θ of docs/algorithms.md §4 for the sector of sharp vertex v's fan that holds w: its triangles k are
-// the closed gaps between the sharp ring points bounding it. π/3 (a regular crease) when v's fan
-// does not show its crease.
+// θ of docs/algorithms.md §4 for the sector of sharp vertex v's fan that holds w: its triangles k
+// are the closed gaps between the sharp ring points bounding it. π/3 (a regular crease) when v's
+// fan does not show its crease.
 double SectorThetaAt(const Cloud& cloud, std::span<const Fan> fans, uint32_t v, uint32_t w) {
   const Fan& fan = fans[v];
   const int at = fan.Find(w);

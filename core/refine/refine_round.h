@@ -1,6 +1,6 @@
-// One refinement round's steps (docs/algorithms.md §4) on a view of the round's cloud: the whole cloud
-// (core/refine/refine.cc) or a tile with the leaves around it (core/refine/tiled_refine.cc). Both
-// give each point the same fan and each spoke the same new point, so a tiled round's output is
+// One refinement round's steps (docs/algorithms.md §4) on a view of the round's cloud: the whole
+// cloud (core/refine/refine.cc) or a tile with the leaves around it (core/refine/tiled_refine.cc).
+// Both give each point the same fan and each spoke the same new point, so a tiled round's output is
 // the whole round's. Private to core/refine.
 #pragma once
 
