@@ -193,18 +193,6 @@ Result<RemoteSimplifyResult> RemoteSimplify(const RemoteOptions& remote, const R
   return result;
 }
 
-Result<RemoteSimplifyResult> RemoteSimplify(const RemoteOptions& remote, PointSource& source,
-                                            const SimplifyOptions& options,
-                                            const SinkFactory& open_sink,
-                                            const std::function<void(const Progress&)>& on_progress,
-                                            int threads) {
-  RemoteInput input;
-  input.source = &source;
-  RemoteOutput output;
-  output.open_sink = open_sink;
-  return RemoteSimplify(remote, input, options, output, on_progress, threads);
-}
-
 Result<RemoteRefineResult> RemoteRefine(const RemoteOptions& remote, const RemoteInput& input,
                                         const RefineOptions& options, const RemoteOutput& output,
                                         const std::function<void(const Progress&)>& on_progress,
@@ -222,17 +210,6 @@ Result<RemoteRefineResult> RemoteRefine(const RemoteOptions& remote, const Remot
       },
       &result.transfer));
   return result;
-}
-
-Result<RemoteRefineResult> RemoteRefine(const RemoteOptions& remote, PointSource& source,
-                                        const RefineOptions& options, const SinkFactory& open_sink,
-                                        const std::function<void(const Progress&)>& on_progress,
-                                        int threads) {
-  RemoteInput input;
-  input.source = &source;
-  RemoteOutput output;
-  output.open_sink = open_sink;
-  return RemoteRefine(remote, input, options, output, on_progress, threads);
 }
 
 namespace {

@@ -75,6 +75,18 @@ struct RemoteOutput {
   PcmzCoding pcmz;
 };
 
+// A source sent as float chunks; an answer written through a sink.
+inline RemoteInput ChunksOf(PointSource& source) {
+  RemoteInput input;
+  input.source = &source;
+  return input;
+}
+inline RemoteOutput IntoSink(SinkFactory open_sink) {
+  RemoteOutput output;
+  output.open_sink = std::move(open_sink);
+  return output;
+}
+
 struct RemoteSimplifyResult {
   SimplifyJobSummary summary;  // the server's, timings measured there
   TransferStats transfer;
@@ -93,12 +105,6 @@ Result<RemoteSimplifyResult> RemoteSimplify(const RemoteOptions& remote, const R
                                             const RemoteOutput& output,
                                             const std::function<void(const Progress&)>& on_progress,
                                             int threads = 0);
-// The same for `source` sent as chunks, the answer written through `open_sink`.
-Result<RemoteSimplifyResult> RemoteSimplify(const RemoteOptions& remote, PointSource& source,
-                                            const SimplifyOptions& options,
-                                            const SinkFactory& open_sink,
-                                            const std::function<void(const Progress&)>& on_progress,
-                                            int threads = 0);
 
 struct RemoteRefineResult {
   RefineJobSummary summary;  // the server's, timings measured there
@@ -109,10 +115,6 @@ struct RemoteRefineResult {
 // the file with read_normals = true).
 Result<RemoteRefineResult> RemoteRefine(const RemoteOptions& remote, const RemoteInput& input,
                                         const RefineOptions& options, const RemoteOutput& output,
-                                        const std::function<void(const Progress&)>& on_progress,
-                                        int threads = 0);
-Result<RemoteRefineResult> RemoteRefine(const RemoteOptions& remote, PointSource& source,
-                                        const RefineOptions& options, const SinkFactory& open_sink,
                                         const std::function<void(const Progress&)>& on_progress,
                                         int threads = 0);
 

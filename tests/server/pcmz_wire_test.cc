@@ -45,9 +45,7 @@ client::RemoteOutput PcmzOutput(const std::string& path, const PcmzCoding& codin
 }
 
 client::RemoteOutput PlyOutput(const std::string& path) {
-  client::RemoteOutput output;
-  output.open_sink = LocalPlySink(path);
-  return output;
+  return client::IntoSink(LocalPlySink(path));
 }
 
 PcmzCoding Coding(std::optional<double> precision, double tolerance) {

@@ -130,7 +130,8 @@ Result<client::RemoteSimplifyResult> SimplifyRemotely(const client::RemoteOption
                                                       const std::string& output,
                                                       const SimplifyOptions& options) {
   PCM_ASSIGN_OR_RETURN(auto source, OpenPointFile(input, ReadOptions{.read_normals = false}));
-  return client::RemoteSimplify(remote, *source, options, PlySink(output), {});
+  return client::RemoteSimplify(remote, client::ChunksOf(*source), options,
+                                client::IntoSink(PlySink(output)), {});
 }
 
 Result<RefineJobSummary> RefineLocally(const std::string& input, const std::string& output,
@@ -144,7 +145,8 @@ Result<client::RemoteRefineResult> RefineRemotely(const client::RemoteOptions& r
                                                   const std::string& output,
                                                   const RefineOptions& options) {
   PCM_ASSIGN_OR_RETURN(auto source, OpenPointFile(input, ReadOptions{}));
-  return client::RemoteRefine(remote, *source, options, PlySink(output), {});
+  return client::RemoteRefine(remote, client::ChunksOf(*source), options,
+                              client::IntoSink(PlySink(output)), {});
 }
 
 }  // namespace pcm::testing

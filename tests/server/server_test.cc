@@ -198,8 +198,8 @@ TEST(ServerTest, RemoteRefineIsByteIdenticalToLocal) {
     ASSERT_TRUE(local_summary.ok()) << local_summary.status().ToString();
     auto remote_source = OpenPointFile(compact);
     ASSERT_TRUE(remote_source.ok());
-    auto remote_result =
-        client::RemoteRefine(server.Remote(), **remote_source, options, sink(remote), {});
+    auto remote_result = client::RemoteRefine(server.Remote(), client::ChunksOf(**remote_source),
+                                              options, client::IntoSink(sink(remote)), {});
     ASSERT_TRUE(remote_result.ok()) << remote_result.status().ToString();
     EXPECT_TRUE(ReadFileBytes(local) == ReadFileBytes(remote)) << "refined outputs differ";
     EXPECT_EQ(local_summary->stats.output_points, remote_result->summary.stats.output_points);
@@ -210,8 +210,8 @@ TEST(ServerTest, RemoteRefineIsByteIdenticalToLocal) {
   // A cloud without normals cannot be refined: the core's FAILED_PRECONDITION comes through.
   auto positions_only = OpenPointFile(dense, ReadOptions{.read_normals = false});
   ASSERT_TRUE(positions_only.ok());
-  auto refused = client::RemoteRefine(server.Remote(), **positions_only, by_factor,
-                                      sink(dir.File("never.ply")), {});
+  auto refused = client::RemoteRefine(server.Remote(), client::ChunksOf(**positions_only),
+                                      by_factor, client::IntoSink(sink(dir.File("never.ply"))), {});
   EXPECT_EQ(refused.status().code(), StatusCode::kFailedPrecondition)
       << refused.status().ToString();
   EXPECT_FALSE(std::filesystem::exists(dir.File("never.ply")));
