@@ -7,74 +7,9 @@
 
 #include <fmt/format.h>
 
-#include "core/codec/pcmz_format.h"
+#include "core/codec/pcmz_stream.h"
 
 namespace pcm::server {
-namespace {
-
-// Follows the frames of a .pcmz stream as its bytes pass, so that an error of the reader can
-// name the frame it is in: the reader's own messages give the byte offset, not always the block.
-class FrameTracker {
- public:
-  void Observe(std::span<const uint8_t> bytes) {
-    size_t i = 0;
-    while (i < bytes.size()) {
-      if (offset_ < next_frame_) {
-        const size_t skip = std::min<uint64_t>(bytes.size() - i, next_frame_ - offset_);
-        i += skip;
-        offset_ += skip;
-        continue;
-      }
-      if (head_filled_ == 0) head_offset_ = offset_;
-      head_[head_filled_++] = bytes[i++];
-      ++offset_;
-      if (head_filled_ == codec::kFrameHeadSize) EnterFrame();
-    }
-  }
-
-  // "block 3", "the header frame", "the end frame", ...: the frame the last byte seen is in,
-  // or, when the stream ended just after a whole frame (`ended`), the one that should follow.
-  std::string Where(bool ended) const {
-    if (head_filled_ > 0) return fmt::format("the frame at byte {}", head_offset_);
-    if (ended && kind_ != 0 && offset_ == next_frame_) {
-      return fmt::format("the frame at byte {}", offset_);
-    }
-    switch (kind_) {
-      case 0:
-        return "the preamble";
-      case static_cast<uint8_t>(codec::FrameKind::kHeader):
-        return "the header frame";
-      case static_cast<uint8_t>(codec::FrameKind::kBlock):
-        return fmt::format("block {}", blocks_ - 1);
-      case static_cast<uint8_t>(codec::FrameKind::kEnd):
-        return "the end frame";
-      default:
-        return fmt::format("the frame at byte {}", frame_offset_);
-    }
-  }
-
- private:
-  void EnterFrame() {
-    head_filled_ = 0;
-    kind_ = head_[0];
-    frame_offset_ = head_offset_;
-    uint32_t length = 0;
-    for (int b = 0; b < 4; ++b) length |= uint32_t{head_[1 + b]} << (8 * b);
-    next_frame_ = frame_offset_ + codec::kFrameHeadSize + length + codec::kFrameTailSize;
-    if (kind_ == static_cast<uint8_t>(codec::FrameKind::kBlock)) ++blocks_;
-  }
-
-  uint64_t offset_ = 0;
-  uint64_t next_frame_ = codec::kPreambleSize;
-  uint8_t head_[codec::kFrameHeadSize] = {};
-  size_t head_filled_ = 0;
-  uint64_t head_offset_ = 0, frame_offset_ = 0;
-  uint8_t kind_ = 0;  // of the current frame; 0 in the preamble
-  uint64_t blocks_ = 0;
-};
-
-}  // namespace
-
 // The pieces after the header as one byte stream, ended by the end marker.
 class PcmzStreamSource::Pieces {
  public:
@@ -90,23 +25,18 @@ class PcmzStreamSource::Pieces {
       }
       const size_t n = std::min(out.size() - done, piece_.size() - at_);
       std::memcpy(out.data() + done, piece_.data() + at_, n);
-      frames_.Observe(out.subspan(done, n));
       at_ += n;
       done += n;
     }
-    ended_short_ = done < out.size();
     return done;
   }
 
   // What a reader's error becomes on the wire: a failure of the pieces themselves (the call's
-  // end, a message out of place) as it is; the reader's verdict on the bytes INVALID_ARGUMENT
-  // (a CRC that fails is DATA_LOSS in the codec), naming the frame unless it does already.
+  // end, a message out of place) as it is; the reader's verdict on the bytes (which names the
+  // byte and the block) INVALID_ARGUMENT: a CRC that fails is DATA_LOSS in the codec.
   Status WireError(const Status& reader_error) const {
     if (failure_) return *failure_;
-    const std::string where = frames_.Where(ended_short_);
-    const bool named = reader_error.message().find(where + ":") != std::string::npos;
-    return InvalidArgumentError(fmt::format("pcmz input{}{}: {}", named ? "" : ", ",
-                                            named ? "" : where, reader_error.message()));
+    return InvalidArgumentError("pcmz input: " + reader_error.message());
   }
 
  private:
@@ -154,8 +84,6 @@ class PcmzStreamSource::Pieces {
   size_t at_ = 0;
   uint64_t pieces_ = 0;
   bool ended_ = false;
-  bool ended_short_ = false;  // the last Read found the end marker before it was filled
-  FrameTracker frames_;
   std::optional<Status> failure_;
 };
 

@@ -36,7 +36,7 @@ Result<std::unique_ptr<PcmzReader>> PcmzReader::Open(std::unique_ptr<ByteSource>
   uint8_t preamble[kPreambleSize];
   PCM_RETURN_IF_ERROR(reader->Fill(preamble, "the preamble"));
   PCM_RETURN_IF_ERROR(CheckPreamble(preamble));
-  PCM_ASSIGN_OR_RETURN(Frame frame, reader->ReadFrame());
+  PCM_ASSIGN_OR_RETURN(Frame frame, reader->ReadFrame(0));
   if (frame.head.kind != FrameKind::kHeader) {
     return InvalidArgumentError(At(frame.offset) + ": the first frame is not the header");
   }
@@ -46,25 +46,30 @@ Result<std::unique_ptr<PcmzReader>> PcmzReader::Open(std::unique_ptr<ByteSource>
   return reader;
 }
 
-Result<PcmzReader::Frame> PcmzReader::ReadFrame() {
+Result<PcmzReader::Frame> PcmzReader::ReadFrame(uint64_t block_index) {
   Frame frame;
   frame.offset = offset_;
-  const std::string where = blocks_ == 0 && header_.max_block_points == 0
-                                ? std::string("the header frame")
-                                : "frame " + std::to_string(blocks_ + 1);
+  const bool first = header_.max_block_points == 0;
+  const std::string block = "block " + std::to_string(block_index);
   uint8_t head[kFrameHeadSize];
-  PCM_RETURN_IF_ERROR(Fill(head, where));
+  PCM_RETURN_IF_ERROR(Fill(head, first ? "the header frame" : "the frame of " + block));
   Result<FrameHead> parsed = ParseFrameHead(head, header_.max_block_points);
   if (!parsed.ok()) return parsed.status().WithContext(At(frame.offset));
   frame.head = *parsed;
-  if (frame.head.kind == FrameKind::kBlock && header_.max_block_points == 0) {
+  if (frame.head.kind == FrameKind::kBlock && first) {
     return InvalidArgumentError(At(frame.offset) + ": a block before the header");
   }
+  // Errors from here on name the frame by what it says it is.
+  const std::string where = frame.head.kind == FrameKind::kBlock ? block
+                            : frame.head.kind == FrameKind::kEnd ? std::string("the end frame")
+                                                                 : std::string("the header frame");
   // The length is bounded by its kind's limit (a few MiB at most) before this allocation.
   std::vector<uint8_t> whole(kFrameHeadSize + frame.head.length + kFrameTailSize);
   std::copy(head, head + kFrameHeadSize, whole.begin());
   PCM_RETURN_IF_ERROR(Fill(std::span(whole).subspan(kFrameHeadSize), where));
-  if (Status crc = CheckFrameCrc(whole); !crc.ok()) return crc.WithContext(At(frame.offset));
+  if (Status crc = CheckFrameCrc(whole); !crc.ok()) {
+    return crc.WithContext(At(frame.offset) + ": " + where);
+  }
   frame.body.assign(whole.begin() + kFrameHeadSize, whole.end() - kFrameTailSize);
   return frame;
 }
@@ -101,7 +106,7 @@ void PcmzReader::ReadAhead() {
   std::optional<Status> stop;  // the error that ends the batch, after its good blocks
   uint64_t declared = points_;
   while (jobs.size() < kBlocksAtOnce) {
-    Result<Frame> frame = ReadFrame();
+    Result<Frame> frame = ReadFrame(blocks_ + jobs.size());
     if (!frame.ok()) {
       stop = frame.status();
       break;

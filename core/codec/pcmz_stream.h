@@ -121,7 +121,9 @@ class PcmzReader {
   // Blocks read and decoded at once (in parallel) when the reader runs out of decoded ones.
   static constexpr size_t kBlocksAtOnce = 4;
 
-  Result<Frame> ReadFrame();
+  // Reads and checks the next frame; `block_index` is the one it has if it is a block, which
+  // every error names.
+  Result<Frame> ReadFrame(uint64_t block_index);
   // Reads up to kBlocksAtOnce block frames (and the end frame, if it comes), checks their
   // counts, and decodes them in parallel into ready_, errors in their place.
   void ReadAhead();
