@@ -62,30 +62,6 @@ PointBatch InSpaceOrder(const PointBatch& cloud) {
   return sorted;
 }
 
-Result<PointBatch> ReadWhole(PointSource& source) {
-  PointBatch all(source.info().attributes);
-  if (source.info().point_count.has_value()) {
-    all.Reserve(static_cast<size_t>(std::min<uint64_t>(*source.info().point_count, 1 << 24)));
-  }
-  for (;;) {
-    PCM_ASSIGN_OR_RETURN(PointBatch chunk, source.Next());
-    if (chunk.empty()) return all;
-    all.AppendAll(chunk);
-  }
-}
-
-Status WriteInChunks(const PointBatch& cloud, PointSink& sink) {
-  constexpr size_t kChunk = 65536;
-  for (size_t start = 0; start < cloud.size(); start += kChunk) {
-    PointBatch chunk(cloud.attributes());
-    const size_t end = std::min(cloud.size(), start + kChunk);
-    chunk.Reserve(end - start);
-    for (size_t i = start; i < end; ++i) chunk.AppendFrom(cloud, i);
-    PCM_RETURN_IF_ERROR(sink.Write(chunk));
-  }
-  return sink.Commit();
-}
-
 std::string Planes(Attributes planes) {
   std::string text = "positions";
   if (planes.features) text += ", tags";
@@ -98,7 +74,7 @@ int RunEncode(const auto& a) {
   if (Status writable = CheckOutputPath(a.output); !writable.ok()) return Fail(writable);
   auto source = OpenPointFile(a.input, ReadOptions{.read_normals = !a.no_normals});
   if (!source.ok()) return Fail(source.status());
-  auto cloud = ReadWhole(**source);
+  auto cloud = ReadRest(**source);
   if (!cloud.ok()) return Fail(cloud.status());
   if (cloud->empty()) return Fail(InvalidArgumentError(a.input + ": no points to encode"));
   const double seconds_read = SecondsSince(start);
@@ -114,7 +90,8 @@ int RunEncode(const auto& a) {
   options.block_points = a.block_points;
   auto writer = OpenPcmzWriter(a.output, options);
   if (!writer.ok()) return Fail(writer.status());
-  if (Status s = WriteInChunks(sorted, **writer); !s.ok()) return Fail(s);
+  if (Status s = (*writer)->Write(sorted); !s.ok()) return Fail(s);
+  if (Status s = (*writer)->Commit(); !s.ok()) return Fail(s);
   const PcmzWriteStats stats = (*writer)->stats();
   const double total = SecondsSince(start);
   const double bits = 8.0 * stats.bytes / stats.points;

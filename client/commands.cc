@@ -221,10 +221,8 @@ int RunInfo(const auto& a) {
     count += chunk->size();
   }
   std::optional<PcmzFacts> pcmz;
-  if (info.format.starts_with("pcmz")) {
-    auto file = OpenPcmzFile(a.file);
-    if (!file.ok()) return Fail(file.status());
-    pcmz = PcmzFacts{(*file)->header(), (*file)->file_bytes()};
+  if (const auto* file = dynamic_cast<const PcmzFileSource*>(source->get())) {
+    pcmz = PcmzFacts{file->header(), file->file_bytes()};
   }
   std::string attributes = "x y z";
   if (info.attributes.normals) attributes += ", normals";

@@ -64,19 +64,23 @@ Result<std::unique_ptr<PointSource>> OpenPointFile(const std::string& path,
   return io_internal::OpenXyzSource(std::move(file), options);
 }
 
+Result<PointBatch> ReadRest(PointSource& source) {
+  PointBatch all(source.info().attributes);
+  if (source.info().point_count.has_value()) {
+    // Capped: the declared count is not trusted with an allocation.
+    all.Reserve(static_cast<size_t>(std::min<uint64_t>(*source.info().point_count, 1 << 24)));
+  }
+  for (;;) {
+    PCM_ASSIGN_OR_RETURN(PointBatch chunk, source.Next());
+    if (chunk.empty()) return all;
+    all.AppendAll(chunk);
+  }
+}
+
 Result<PointBatch> ReadPointFile(const std::string& path, const ReadOptions& options,
                                  Vec3d* origin) {
   PCM_ASSIGN_OR_RETURN(std::unique_ptr<PointSource> source, OpenPointFile(path, options));
-  PointBatch all(source->info().attributes);
-  if (source->info().point_count.has_value()) {
-    // Capped: the declared count is not trusted with an allocation.
-    all.Reserve(static_cast<size_t>(std::min<uint64_t>(*source->info().point_count, 1 << 24)));
-  }
-  for (;;) {
-    PCM_ASSIGN_OR_RETURN(PointBatch chunk, source->Next());
-    if (chunk.empty()) break;
-    all.AppendAll(chunk);
-  }
+  PCM_ASSIGN_OR_RETURN(PointBatch all, ReadRest(*source));
   const Vec3d& found = source->info().origin;
   if (origin != nullptr) {
     *origin = found;

@@ -59,6 +59,9 @@ struct PlyWriteOptions {
 Result<std::unique_ptr<PointSink>> OpenPlyWriter(const std::string& path,
                                                  const PlyWriteOptions& options);
 
+// Reads what is left of `source` into one batch, with the source's attributes.
+Result<PointBatch> ReadRest(PointSource& source);
+
 // Reads a whole file into one batch (tests and small clouds). Positions are offsets from the
 // file's origin (core/io/origin.h), stored in *origin when given; without `origin`, a file
 // whose origin is not zero is FAILED_PRECONDITION rather than a silently shifted cloud.
