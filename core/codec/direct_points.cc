@@ -53,21 +53,33 @@ class RecentPoints {
 // (ties by index), by exact integer distances.
 std::array<uint8_t, 8> RankChildren(const LatticePlane& plane, const GridPoint& corner,
                                     int64_t half) {
-  std::array<int64_t, 8> distance;
+  // The distance is linear in the child's offsets: that of the lowest child's centre, plus
+  // 2 × half × count × normal_a for each axis the child is offset along.
+  GridPoint twice_lowest_centre;
+  int64_t along[3];
+  for (int a = 0; a < 3; ++a) {
+    twice_lowest_centre[a] = 2 * corner[a] + half;
+    along[a] = 2 * half * plane.count * plane.normal[a];
+  }
+  const int64_t lowest = plane.ScaledDistance(twice_lowest_centre);
+  // Each child's distance with its index in the low bits, so that ties go by index; sorted by a
+  // 19-comparator network (branch-free, where an insertion sort mispredicts).
+  std::array<uint64_t, 8> keys;
   for (int child = 0; child < 8; ++child) {
-    const int offset[3] = {(child >> 2) & 1, (child >> 1) & 1, child & 1};
-    GridPoint twice_centre;
-    for (int a = 0; a < 3; ++a) twice_centre[a] = 2 * corner[a] + half * (2 * offset[a] + 1);
-    distance[child] = std::abs(plane.ScaledDistance(twice_centre));
+    const int64_t distance = std::abs(lowest + ((child >> 2) & 1) * along[0] +
+                                      ((child >> 1) & 1) * along[1] + (child & 1) * along[2]);
+    keys[child] = static_cast<uint64_t>(distance) << 3 | static_cast<uint64_t>(child);
   }
-  // Insertion sort: stable, and no allocation for eight elements.
-  std::array<uint8_t, 8> order = {0, 1, 2, 3, 4, 5, 6, 7};
-  for (int i = 1; i < 8; ++i) {
-    const uint8_t child = order[i];
-    int j = i;
-    for (; j > 0 && distance[order[j - 1]] > distance[child]; --j) order[j] = order[j - 1];
-    order[j] = child;
+  static constexpr uint8_t kNetwork[19][2] = {
+      {0, 2}, {1, 3}, {4, 6}, {5, 7}, {0, 4}, {1, 5}, {2, 6}, {3, 7}, {0, 1}, {2, 3},
+      {4, 5}, {6, 7}, {2, 4}, {3, 5}, {1, 4}, {3, 6}, {1, 2}, {3, 4}, {5, 6}};
+  for (const auto& [i, j] : kNetwork) {
+    const uint64_t low = std::min(keys[i], keys[j]), high = std::max(keys[i], keys[j]);
+    keys[i] = low;
+    keys[j] = high;
   }
+  std::array<uint8_t, 8> order;
+  for (int rank = 0; rank < 8; ++rank) order[rank] = static_cast<uint8_t>(keys[rank] & 7);
   return order;
 }
 
@@ -100,12 +112,14 @@ class RankModels {
 template <typename Choose>
 uint64_t Descend(const DirectCell& cell, const RecentPoints& recent, Choose choose) {
   const int64_t side = int64_t{1} << cell.levels_left;
-  const std::optional<LatticePlane> plane = recent.PlaneNear(CornerOf(cell.corner()), side);
+  GridPoint corner = CornerOf(cell.corner());
+  const std::optional<LatticePlane> plane = recent.PlaneNear(corner, side);
   uint64_t code = cell.code;
   for (int below = cell.levels_left - 1; below >= 0; --below) {
-    const GridPoint corner = CornerOf(code << (3 * (below + 1)));
     const int64_t half = int64_t{1} << below;
-    code = code << 3 | choose(plane ? &*plane : nullptr, corner, half, below);
+    const int child = choose(plane ? &*plane : nullptr, corner, half, below);
+    for (int a = 0; a < 3; ++a) corner[a] += ((child >> (2 - a)) & 1) * half;
+    code = code << 3 | static_cast<uint64_t>(child);
   }
   return code;
 }

@@ -84,44 +84,73 @@ void BuildChildren(const std::vector<Node>& nodes, const std::vector<uint8_t>& o
   }
 }
 
+int Fullness(uint32_t parent_children) {
+  return parent_children <= 1 ? 0 : parent_children <= 3 ? 1 : 2;
+}
+
+// The occupancy models' context, (fullness, others, adjacent, child, occupied so far), flattened.
+constexpr int kSoFar = 3, kChildren = 8, kAdjacent = 8, kOthers = 4;
+constexpr int kPerFullness = kOthers * kAdjacent * kChildren * kSoFar;
+
+// The offset of (others, adjacent, child) for each neighbour pattern and child, worked out
+// once: the part of the context that does not change along a node's bits.
+constexpr std::array<std::array<uint16_t, 8>, 64> MakeOffsets() {
+  std::array<std::array<uint16_t, 8>, 64> offsets{};
+  for (uint32_t pattern = 0; pattern < 64; ++pattern) {
+    for (int child = 0; child < 8; ++child) {
+      const int dx = (child >> 2) & 1, dy = (child >> 1) & 1, dz = child & 1;
+      const uint32_t adjacent = ((pattern >> dx) & 1) | (((pattern >> (2 + dy)) & 1) << 1) |
+                                (((pattern >> (4 + dz)) & 1) << 2);
+      const int others = kPopcount[pattern] - kPopcount[adjacent];
+      offsets[pattern][child] = static_cast<uint16_t>(
+          ((others * kAdjacent + int(adjacent)) * kChildren + child) * kSoFar);
+    }
+  }
+  return offsets;
+}
+constexpr std::array<std::array<uint16_t, 8>, 64> kByPatternAndChild = MakeOffsets();
+
 // The models of the occupancy bits: by how full the parent is, how many of the node's neighbours
 // do not touch the child, which of those that do are there, the child, and how many of the
 // node's children so far are occupied.
 class OccupancyModels {
  public:
-  BitModel& For(uint32_t parent_children, uint32_t pattern, int child, int occupied_so_far) {
-    const int dx = (child >> 2) & 1, dy = (child >> 1) & 1, dz = child & 1;
-    const uint32_t adjacent = ((pattern >> dx) & 1) | (((pattern >> (2 + dy)) & 1) << 1) |
-                              (((pattern >> (4 + dz)) & 1) << 2);
-    const int others = kPopcount[pattern] - kPopcount[adjacent];
-    const int fullness = parent_children <= 1 ? 0 : parent_children <= 3 ? 1 : 2;
-    return models_[fullness][others][adjacent][child][std::min(occupied_so_far, 2)];
+  // The models of one node's bits; For(child, occupied_so_far) picks one.
+  class OfNode {
+   public:
+    BitModel& For(int child, int occupied_so_far) const {
+      return models_[kByPatternAndChild[pattern_][child] + std::min(occupied_so_far, 2)];
+    }
+
+   private:
+    friend class OccupancyModels;
+    OfNode(BitModel* models, uint32_t pattern) : models_(models), pattern_(pattern) {}
+    BitModel* models_;
+    uint32_t pattern_;
+  };
+
+  OfNode ForNode(uint32_t parent_children, uint32_t pattern) {
+    return OfNode(&models_[Fullness(parent_children) * kPerFullness], pattern);
   }
 
  private:
-  BitModel models_[3][4][8][8][3];
+  BitModel models_[3 * kPerFullness];
 };
 
 // One node's occupancy byte, child by child. The last child's bit is implied when no earlier
 // one is set (a node holds at least one point).
 template <typename CodeBit>
 uint8_t CodeOccupancy(OccupancyModels& models, const Node& node, CodeBit code_bit) {
-  const uint32_t pattern = PatternOf(node);
+  const OccupancyModels::OfNode node_models = models.ForNode(node.parent_children, PatternOf(node));
   uint32_t occupancy = 0;
   int occupied = 0;
   for (int child = 0; child < 8; ++child) {
     bool bit = true;
-    if (child < 7 || occupied > 0) {
-      bit = code_bit(models.For(node.parent_children, pattern, child, occupied), child);
-    }
+    if (child < 7 || occupied > 0) bit = code_bit(node_models.For(child, occupied), child);
     occupancy |= uint32_t{bit} << child;
     occupied += bit;
   }
   return static_cast<uint8_t>(occupancy);
-}
-
-int Fullness(uint32_t parent_children) {
-  return parent_children <= 1 ? 0 : parent_children <= 3 ? 1 : 2;
 }
 
 // A node is coded directly (its one voxel's remaining bits, not its subtree) when it is its

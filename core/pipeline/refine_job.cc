@@ -264,6 +264,24 @@ Result<RefineStats> RefineInTiles(PointSource& source, const RefineOptions& opti
 
 }  // namespace
 
+RefineOptions WithRecordedOriginal(RefineOptions options, const CloudInfo& info) {
+  if (options.original_points) return options;
+  if (const auto value = HeaderValue(info.comments, "original_points")) {
+    uint64_t n = 0;
+    const auto [end, error] = std::from_chars(value->data(), value->data() + value->size(), n);
+    if (error == std::errc() && end == value->data() + value->size()) options.original_points = n;
+  }
+  return options;
+}
+
+Result<std::optional<uint64_t>> PlannedRefineTarget(const RefineOptions& options,
+                                                    const CloudInfo& info) {
+  if (!info.point_count) return std::optional<uint64_t>();
+  PCM_ASSIGN_OR_RETURN(const uint64_t target,
+                       RefineTarget(WithRecordedOriginal(options, info), *info.point_count));
+  return std::optional<uint64_t>(target);
+}
+
 Result<RefineJobSummary> RunRefineJob(PointSource& source, const SinkFactory& open_sink,
                                       RefineOptions options, const JobContext& context,
                                       const EngineOptions& engine) {
@@ -272,23 +290,13 @@ Result<RefineJobSummary> RunRefineJob(PointSource& source, const SinkFactory& op
   const auto job_start = Clock::now();
   RefineJobSummary summary;
   summary.input_format = source.info().format;
-  if (!options.original_points) {
-    if (const auto value = HeaderValue(source.info().comments, "original_points")) {
-      uint64_t n = 0;
-      const auto [end, error] = std::from_chars(value->data(), value->data() + value->size(), n);
-      if (error == std::errc() && end == value->data() + value->size()) {
-        options.original_points = n;
-      }
-    }
-  }
+  options = WithRecordedOriginal(std::move(options), source.info());
   if (!source.info().attributes.normals) {
     return FailedPreconditionError(
         "the input has no normals (nx ny nz): refine needs the oriented normals pcm simplify "
         "writes; run `pcm simplify IN OUT --rate 1` to add them");
   }
-  if (const auto declared = source.info().point_count) {
-    PCM_RETURN_IF_ERROR(RefineTarget(options, *declared).status());
-  }
+  PCM_RETURN_IF_ERROR(PlannedRefineTarget(options, source.info()).status());
   tbb::task_arena arena(context.threads > 0 ? context.threads : tbb::task_arena::automatic);
   Result<RefineJobSummary> outcome = arena.execute([&]() -> Result<RefineJobSummary> {
     PCM_ASSIGN_OR_RETURN(const JobDirectory dir, JobDirectory::Create(WorkDirParent(engine)));
