@@ -28,6 +28,16 @@ struct RefineJobSummary {
 std::vector<std::string> RefineHeaderComments(const RefineOptions& options, uint64_t input_points,
                                               std::optional<uint64_t> original_points);
 
+// The options a refine job runs with on a source described by `info`: the original point count,
+// when not set, comes from its "pcm original_points" header comment.
+RefineOptions WithRecordedOriginal(RefineOptions options, const CloudInfo& info);
+
+// The output count a refine job asks for, known before reading when the source declares its
+// point count (nullopt when it does not): RefineTarget's errors, so a target beyond what a job can
+// hold is refused before any work.
+Result<std::optional<uint64_t>> PlannedRefineTarget(const RefineOptions& options,
+                                                    const CloudInfo& info);
+
 // Refines `source` and writes the result through the sink, committing it only on success. The
 // options' original point count, when not set, comes from the source's "pcm original_points"
 // header comment. An output that fits engine.memory_limit is refined whole in memory; a larger

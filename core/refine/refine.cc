@@ -4,10 +4,12 @@
 #include <cassert>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <numbers>
 #include <optional>
 
+#include "core/base/point_limits.h"
 #include "core/geometry/box.h"
 #include "core/octree/octree.h"
 #include "core/refine/refine_round.h"
@@ -90,6 +92,29 @@ void CompleteRefineStats(RefineStats& stats, const Vec3d& output_extent, double 
   stats.mean_projection = added > 0 && diagonal > 0 ? moved_sum / double(added) / diagonal : 0;
 }
 
+namespace {
+
+// `v` as people write it: "0", "2.5", "1e+300".
+std::string Shortest(double v) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.6g", v);
+  return text;
+}
+
+// A count asked for as a product, `what` (e.g. "factor 4 × 1000 input points"): refused unless
+// it is at most kMaxCloudPoints. Compared as a double before it becomes an integer, since a
+// product such as 1e300 has no integer value.
+Result<uint64_t> CheckedCount(double wanted, const std::string& what) {
+  if (!(wanted <= static_cast<double>(kMaxCloudPoints))) {
+    return InvalidArgumentError(what + " asks for " + Shortest(wanted) +
+                                " points, above the most a cloud may hold (" +
+                                std::to_string(kMaxCloudPoints) + ")");
+  }
+  return static_cast<uint64_t>(std::llround(wanted));
+}
+
+}  // namespace
+
 Status ValidateRefineOptions(const RefineOptions& options) {
   const int given =
       options.factor.has_value() + options.target_points.has_value() + options.rate.has_value();
@@ -97,12 +122,17 @@ Status ValidateRefineOptions(const RefineOptions& options) {
     return InvalidArgumentError("give exactly one of factor, target points and rate");
   }
   if (options.factor && !(*options.factor >= 1 && std::isfinite(*options.factor))) {
-    return InvalidArgumentError("factor " + std::to_string(*options.factor) +
+    return InvalidArgumentError("factor " + Shortest(*options.factor) +
                                 " must be at least 1: refinement only adds points");
   }
   if (options.rate && !(*options.rate > 0 && std::isfinite(*options.rate))) {
-    return InvalidArgumentError("rate " + std::to_string(*options.rate) +
+    return InvalidArgumentError("rate " + Shortest(*options.rate) +
                                 " must be positive: it is output points / original points");
+  }
+  if (options.target_points && *options.target_points > kMaxCloudPoints) {
+    return InvalidArgumentError("target points " + std::to_string(*options.target_points) +
+                                " is above the most a cloud may hold (" +
+                                std::to_string(kMaxCloudPoints) + ")");
   }
   if (options.leaf_capacity < 4) {
     return InvalidArgumentError("leaf capacity " + std::to_string(options.leaf_capacity) +
@@ -116,7 +146,9 @@ Result<uint64_t> RefineTarget(const RefineOptions& options, uint64_t input_point
   PCM_RETURN_IF_ERROR(ValidateRefineOptions(options));
   uint64_t target = 0;
   if (options.factor) {
-    target = static_cast<uint64_t>(std::llround(*options.factor * double(input_points)));
+    PCM_ASSIGN_OR_RETURN(target, CheckedCount(*options.factor * double(input_points),
+                                              "factor " + Shortest(*options.factor) + " × " +
+                                                  std::to_string(input_points) + " input points"));
   } else if (options.target_points) {
     target = *options.target_points;
   } else {
@@ -126,7 +158,10 @@ Result<uint64_t> RefineTarget(const RefineOptions& options, uint64_t input_point
           "original_points N` header comment, written by pcm simplify): give --factor or "
           "--target-points instead");
     }
-    target = static_cast<uint64_t>(std::llround(*options.rate * double(*options.original_points)));
+    PCM_ASSIGN_OR_RETURN(
+        target, CheckedCount(*options.rate * double(*options.original_points),
+                             "rate " + Shortest(*options.rate) + " × " +
+                                 std::to_string(*options.original_points) + " original points"));
   }
   if (target < input_points) {
     return InvalidArgumentError("the target of " + std::to_string(target) +

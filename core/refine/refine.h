@@ -30,12 +30,14 @@ struct RefineOptions {
   FanOptions fan{};
 };
 
-// INVALID_ARGUMENT naming the option, the value and what is allowed.
+// INVALID_ARGUMENT naming the option, the value and what is allowed (target_points at most
+// kMaxCloudPoints, core/base/point_limits.h).
 Status ValidateRefineOptions(const RefineOptions& options);
 
-// The output size the options ask for, for a cloud of `input_points`: INVALID_ARGUMENT when it is
-// below the input (refinement only adds points) or when `rate` is given and the original count is
-// not known.
+// The output size the options ask for, for a cloud of `input_points`: INVALID_ARGUMENT naming the
+// option when it is below the input (refinement only adds points) or above kMaxCloudPoints (a
+// factor or rate product is compared before it is converted, so any double is safe), or when
+// `rate` is given and the original count is not known.
 Result<uint64_t> RefineTarget(const RefineOptions& options, uint64_t input_points);
 
 struct RefineRound {

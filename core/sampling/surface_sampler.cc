@@ -6,6 +6,8 @@
 
 #include <Eigen/Geometry>
 
+#include "core/base/point_limits.h"
+
 namespace pcm {
 
 Result<SurfaceSampler> SurfaceSampler::Create(const TriangleMesh& mesh, uint64_t seed) {
@@ -95,6 +97,11 @@ class SamplerSource final : public PointSource {
 Result<std::unique_ptr<PointSource>> OpenSurfaceSampler(const TriangleMesh& mesh, uint64_t count,
                                                         uint64_t seed, size_t chunk_points) {
   if (count == 0) return InvalidArgumentError("the number of points to sample must be positive");
+  if (count > kMaxCloudPoints) {
+    return InvalidArgumentError("the number of points to sample, " + std::to_string(count) +
+                                ", is above the most a cloud may hold (" +
+                                std::to_string(kMaxCloudPoints) + ")");
+  }
   if (chunk_points == 0) return InvalidArgumentError("chunk_points must be positive");
   PCM_ASSIGN_OR_RETURN(SurfaceSampler sampler, SurfaceSampler::Create(mesh, seed));
   return std::unique_ptr<PointSource>(

@@ -39,6 +39,7 @@ class SurfaceSampler {
 };
 
 // A PointSource that yields `count` samples (positions and face normals) in chunks.
+// INVALID_ARGUMENT when `count` is 0 or above kMaxCloudPoints (core/base/point_limits.h).
 // REQUIRES: `mesh` outlives the source.
 Result<std::unique_ptr<PointSource>> OpenSurfaceSampler(const TriangleMesh& mesh, uint64_t count,
                                                         uint64_t seed,

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
 
+#include "core/base/point_limits.h"
 #include "core/refine/refine.h"
 
 namespace pcm {
@@ -106,6 +107,46 @@ TEST(RefineTest, BadInputIsRefusedWithTheReason) {
   EXPECT_EQ(ValidateRefineOptions(two).code(), StatusCode::kInvalidArgument);
   RefineOptions none;
   EXPECT_EQ(ValidateRefineOptions(none).code(), StatusCode::kInvalidArgument);
+}
+
+// A target no cloud can hold is refused, naming the option, whether it is given as a count or
+// comes out of a product that has no 64-bit value (factor 1e300 was undefined behaviour, then a
+// target of 2^63); the most a cloud holds is still accepted.
+TEST(RefineTest, TargetsBeyondTheMostACloudHoldsAreRefused) {
+  auto refused = [](RefineOptions options, uint64_t input, const std::string& named) {
+    auto target = RefineTarget(options, input);
+    EXPECT_EQ(target.status().code(), StatusCode::kInvalidArgument) << named;
+    EXPECT_NE(target.status().message().find(named), std::string::npos)
+        << target.status().ToString();
+    EXPECT_NE(target.status().message().find(std::to_string(kMaxCloudPoints)), std::string::npos)
+        << target.status().ToString();
+  };
+  RefineOptions huge_factor;
+  huge_factor.factor = 1e300;
+  refused(huge_factor, 20'000, "factor 1e+300 × 20000 input points");
+  huge_factor.factor = 0x1p63 / 1000;  // × 1000 = 2^63 exactly
+  refused(huge_factor, 1000, "factor");
+  huge_factor.factor = 1e12;
+  refused(huge_factor, 10'000, "factor 1e+12");
+  RefineOptions huge_rate;
+  huge_rate.rate = 1;
+  huge_rate.original_points = 1'000'000'000'000;
+  refused(huge_rate, 10'000, "rate 1 × 1000000000000 original points");
+  RefineOptions huge_count;
+  huge_count.target_points = kMaxCloudPoints + 1;
+  refused(huge_count, 10'000, "target points " + std::to_string(kMaxCloudPoints + 1));
+  EXPECT_EQ(ValidateRefineOptions(huge_count).code(), StatusCode::kInvalidArgument);
+
+  RefineOptions at_most;
+  at_most.factor = double(kMaxCloudPoints) / 1000;
+  const auto most = RefineTarget(at_most, 1000);
+  ASSERT_TRUE(most.ok()) << most.status().ToString();
+  EXPECT_EQ(*most, kMaxCloudPoints);
+  RefineOptions zero;
+  zero.factor = 0;
+  EXPECT_NE(ValidateRefineOptions(zero).message().find("factor 0 must be at least 1"),
+            std::string::npos)
+      << ValidateRefineOptions(zero).ToString();
 }
 
 // Other codecs' 8-bit normals are about 1 % off unit length: such normals are renormalised and

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include "core/base/point_limits.h"
 #include "core/geometry/box.h"
 #include "tests/support/test_support.h"
 
@@ -83,6 +84,17 @@ TEST(SurfaceSamplerTest, RefusesMeshesWithoutArea) {
   auto out_of_range = SurfaceSampler::Create(bad, 1);
   EXPECT_NE(out_of_range.status().message().find("vertex 7"), std::string::npos);
   EXPECT_EQ(OpenSurfaceSampler(TwoTriangles(), 0, 1).status().code(), StatusCode::kInvalidArgument);
+}
+
+// A count no cloud can hold (a wrapped -5, 10^12) is refused before any point is made.
+TEST(SurfaceSamplerTest, RefusesCountsAboveTheMostACloudHolds) {
+  EXPECT_TRUE(OpenSurfaceSampler(TwoTriangles(), kMaxCloudPoints, 1).ok());
+  for (const uint64_t count : {kMaxCloudPoints + 1, uint64_t{1'000'000'000'000}, ~uint64_t{4}}) {
+    auto refused = OpenSurfaceSampler(TwoTriangles(), count, 1);
+    EXPECT_EQ(refused.status().code(), StatusCode::kInvalidArgument) << count;
+    EXPECT_NE(refused.status().message().find(std::to_string(count)), std::string::npos)
+        << refused.status().ToString();
+  }
 }
 
 }  // namespace
