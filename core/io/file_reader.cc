@@ -51,6 +51,13 @@ FileReader::FileReader(std::string path, UniqueFd fd, std::optional<uint64_t> si
       buffer_(std::make_unique_for_overwrite<uint8_t[]>(kBufferSize)),
       capacity_(kBufferSize) {}
 
+size_t FileReader::ReserveBound(uint64_t declared, uint64_t min_record) const {
+  const uint64_t could_hold = size_.has_value()
+                                  ? RemainingBound() / std::max<uint64_t>(min_record, 1) + 1
+                                  : kUnsizedReserve;
+  return static_cast<size_t>(std::min(declared, could_hold));
+}
+
 Status FileReader::Fill(size_t n) {
   if (available() >= n || eof_) return Status::Ok();
   if (n > capacity_) {

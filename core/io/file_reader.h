@@ -56,6 +56,12 @@ class FileReader {
   uint64_t RemainingBound() const {
     return size_.has_value() && *size_ >= offset() ? *size_ - offset() : UINT64_MAX;
   }
+  // Records to allocate room for up front when a header declares `declared` records of at least
+  // `min_record` bytes: no more than the rest of the file could hold, plus one (so the reader
+  // goes on to report the truncation), and at most kUnsizedReserve when the size is unknown (a
+  // pipe); beyond that, room grows with the records read.
+  static constexpr uint64_t kUnsizedReserve = uint64_t{1} << 16;
+  size_t ReserveBound(uint64_t declared, uint64_t min_record) const;
 
   // Makes at least `n` bytes available unless the file ends first (then available() < n).
   // Grows the buffer when n exceeds it. Invalidates pointers and views from earlier calls.

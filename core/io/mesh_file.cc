@@ -69,13 +69,14 @@ Result<TriangleMesh> ReadOffMesh(FileReader& file) {
   if (header.vertex_count > UINT32_MAX) {
     return LineError(file.path(), file.line_number(), "too many vertices for 32-bit indices");
   }
+  PCM_RETURN_IF_ERROR(CheckOffBodySize(file, header, /*with_faces=*/true));
   TriangleMesh mesh;
-  mesh.vertices.reserve(std::min<uint64_t>(header.vertex_count, file.RemainingBound() / 6 + 1));
+  mesh.vertices.reserve(file.ReserveBound(header.vertex_count, 6));
   for (uint64_t i = 0; i < header.vertex_count; ++i) {
     PCM_ASSIGN_OR_RETURN(OffVertex vertex, ReadOffVertex(file, header, i));
     mesh.vertices.push_back(vertex.position);
   }
-  mesh.faces.reserve(std::min<uint64_t>(header.face_count, file.RemainingBound() / 8 + 1));
+  mesh.faces.reserve(file.ReserveBound(header.face_count, 8));
   std::vector<uint32_t> polygon;
   for (uint64_t f = 0; f < header.face_count; ++f) {
     PCM_ASSIGN_OR_RETURN(std::optional<std::string_view> line, NextOffLine(file));

@@ -51,7 +51,7 @@ class FaceReader {
 };
 
 Status FaceReader::Read(std::vector<std::array<uint32_t, 3>>& faces) {
-  faces.reserve(std::min<uint64_t>(element_.count, file_.RemainingBound() / 8 + 1));
+  faces.reserve(file_.ReserveBound(element_.count, 8));
   bool ascii = header_.encoding == PlyEncoding::kAscii;
   for (uint64_t f = 0; f < element_.count; ++f) {
     polygon_.clear();
@@ -202,6 +202,7 @@ Result<TriangleMesh> ReadPlyMesh(FileReader& file) {
   PCM_ASSIGN_OR_RETURN(MeshElements where, FindMeshElements(file.path(), header));
   PCM_ASSIGN_OR_RETURN(PlyVertexReader vertices,
                        PlyVertexReader::Create(file.path(), header, where.vertex, false));
+  PCM_RETURN_IF_ERROR(CheckPlyBodySize(file, header, header.elements.size()));
   TriangleMesh mesh;
   for (size_t e = 0; e < header.elements.size(); ++e) {
     if (e == where.vertex) {

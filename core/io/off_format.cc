@@ -70,6 +70,24 @@ Result<OffHeader> ReadOffHeader(FileReader& file) {
   return header;
 }
 
+Status CheckOffBodySize(const FileReader& file, const OffHeader& header, bool with_faces) {
+  if (!file.size().has_value()) return Status::Ok();
+  constexpr uint64_t kMinLine = 2;
+  const uint64_t body = file.RemainingBound();
+  const uint64_t lines = body / kMinLine + 1;  // the last line needs no "\n"
+  const uint64_t faces = with_faces ? header.face_count : 0;
+  if (header.vertex_count <= lines && faces <= lines - header.vertex_count) return Status::Ok();
+  const std::string what = header.vertex_count > lines
+                               ? std::to_string(header.vertex_count) + " vertices"
+                               : std::to_string(header.vertex_count) + " vertices and " +
+                                     std::to_string(header.face_count) + " faces";
+  return LineError(file.path(), file.line_number(),
+                   "truncated: the counts line declares " + what +
+                       ", lines of at least 2 bytes each, more than the " + std::to_string(body) +
+                       " bytes after it hold (the file ends at byte " +
+                       std::to_string(*file.size()) + ")");
+}
+
 Result<OffVertex> ReadOffVertex(FileReader& file, const OffHeader& header, uint64_t index) {
   PCM_ASSIGN_OR_RETURN(std::optional<std::string_view> line, NextOffLine(file));
   auto error = [&](const std::string& message) {

@@ -19,6 +19,12 @@ struct OffHeader {
 // on the same line. Blank lines and '#' comments are skipped. Errors: bad magic, malformed counts.
 Result<OffHeader> ReadOffHeader(FileReader& file);
 
+// Refuses counts that a file of known size cannot hold, before anything is allocated for them:
+// each vertex line (and, when `with_faces`, each face line) takes at least 2 bytes ("0\n").
+// Errors name the counts line, the count and the byte the file ends at. REQUIRES: the file is
+// just past the counts line. Files of unknown size (pipes) pass.
+Status CheckOffBodySize(const FileReader& file, const OffHeader& header, bool with_faces);
+
 struct OffVertex {
   Vec3f position;
   Vec3f normal = Vec3f::Zero();  // zero unless header.normals

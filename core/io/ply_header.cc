@@ -1,6 +1,8 @@
 #include "core/io/ply_header.h"
 
 #include <bit>
+#include <string>
+#include <unordered_set>
 #include <utility>
 
 #include "core/io/io_errors.h"
@@ -118,6 +120,10 @@ class HeaderParser {
   FileReader& file_;
   PlyHeader header_;
   bool has_format_ = false;
+  // Names seen so far, so that duplicates are found in constant time: the elements', and the
+  // properties' of the last element.
+  std::unordered_set<std::string> element_names_;
+  std::unordered_set<std::string> property_names_;
 };
 
 Status HeaderParser::ParseMagic() {
@@ -140,6 +146,10 @@ Result<PlyHeader> HeaderParser::Run() {
     if (!line.has_value()) {
       return LineError(file_.path(), file_.line_number(),
                        "truncated header: the file ends before 'end_header'");
+    }
+    if (file_.offset() > kMaxPlyHeaderBytes) {
+      return Error("header longer than " + std::to_string(kMaxPlyHeaderBytes) +
+                   " bytes (1 MiB, the most pcm reads) and no 'end_header' yet");
     }
     FieldScanner fields(*line, /*commas_separate=*/false);
     std::string_view keyword = fields.Next();
@@ -201,9 +211,10 @@ Status HeaderParser::ParseElement(FieldScanner& fields) {
         "saw count " +
         Quote(count_field));
   }
-  if (header_.Find(element.name).has_value()) {
+  if (!element_names_.insert(element.name).second) {
     return Error("second element named " + Quote(element.name));
   }
+  std::unordered_set<std::string>().swap(property_names_);  // clear() would keep its buckets
   element.count = static_cast<uint64_t>(*count);
   element.header_line = file_.line_number();
   header_.elements.push_back(std::move(element));
@@ -238,7 +249,7 @@ Status HeaderParser::ParseProperty(FieldScanner& fields) {
         "'property list <count type> <item type> <name>'");
   }
   PlyElement& element = header_.elements.back();
-  if (element.Find(property.name).has_value()) {
+  if (!property_names_.insert(property.name).second) {
     return Error("second property named " + Quote(property.name) + " in element " +
                  Quote(element.name));
   }

@@ -70,9 +70,14 @@ struct PlyHeader {
 // with it are not reported by readers.
 inline constexpr std::string_view kPlyPaddingComment = "pcm-padding";
 
+// The longest header ReadPlyHeader accepts, through its "end_header" line: 1 MiB. Real headers
+// are a few hundred bytes; this bounds the memory a header may take (about 60 000 properties).
+inline constexpr uint64_t kMaxPlyHeaderBytes = uint64_t{1} << 20;
+
 // Reads the header from the start of `file` through "end_header"; the file is left at the
-// first body byte. Errors: bad magic, unknown format, unknown property types, malformed or
-// unknown lines, missing end_header.
+// first body byte. Linear in the header's length. Errors: bad magic, unknown format, unknown
+// property types, malformed or unknown lines, duplicate names, missing end_header, a header
+// longer than kMaxPlyHeaderBytes.
 Result<PlyHeader> ReadPlyHeader(FileReader& file);
 
 }  // namespace pcm::io_internal

@@ -76,6 +76,8 @@ Result<std::unique_ptr<PointSource>> OpenPlySource(std::unique_ptr<FileReader> f
   PCM_ASSIGN_OR_RETURN(
       PlyVertexReader vertices,
       PlyVertexReader::Create(file->path(), header, *vertex_index, options.read_normals));
+  // Elements after `vertex` are never read.
+  PCM_RETURN_IF_ERROR(CheckPlyBodySize(*file, header, *vertex_index + 1));
   size_t chunk_points = std::max<size_t>(options.chunk_points, 1);
   return std::unique_ptr<PointSource>(std::make_unique<PlyPointSource>(
       std::move(file), std::move(header), *vertex_index, std::move(vertices), chunk_points));

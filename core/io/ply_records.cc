@@ -39,6 +39,17 @@ std::string RecordsRead(const PlyElement& element, uint64_t done) {
          " declared " + Quote(element.name) + " records";
 }
 
+// The smallest binary record of `element`: its scalars and its lists' counts, no list items.
+uint64_t MinBinaryRecordSize(const PlyElement& element) {
+  uint64_t size = 0;
+  for (const PlyProperty& property : element.properties) {
+    size += PlyScalarSize(property.is_list() ? *property.list_count : property.type);
+  }
+  return size;
+}
+
+std::string Bytes(uint64_t n) { return std::to_string(n) + (n == 1 ? " byte" : " bytes"); }
+
 Status SkipAscii(FileReader& file, const PlyElement& element) {
   for (uint64_t i = 0; i < element.count; ++i) {
     PCM_ASSIGN_OR_RETURN(std::optional<std::string_view> line, NextContentLine(file, false));
@@ -85,6 +96,53 @@ Status SkipPlyElement(FileReader& file, const PlyHeader& header, const PlyElemen
   PCM_ASSIGN_OR_RETURN(uint64_t skipped, file.Skip(bytes));
   if (skipped < bytes) {
     return TruncatedAt(file, RecordsRead(element, skipped / std::max<size_t>(*record_size, 1)));
+  }
+  return Status::Ok();
+}
+
+Status CheckPlyBodySize(const FileReader& file, const PlyHeader& header, size_t end) {
+  if (!file.size().has_value()) return Status::Ok();
+  const uint64_t size = *file.size();
+  const uint64_t body = file.RemainingBound();
+  const bool ascii = header.encoding == PlyEncoding::kAscii;
+  bool exact = !ascii;             // every element so far has fixed-size binary records
+  uint64_t start = file.offset();  // where element e starts, while exact
+  for (size_t e = 0; e < end && e < header.elements.size(); ++e) {
+    const PlyElement& element = header.elements[e];
+    const std::optional<size_t> fixed = ascii ? std::nullopt : element.FixedRecordSize();
+    exact = exact && fixed.has_value();
+    const uint64_t record = ascii ? 2 : fixed.value_or(MinBinaryRecordSize(element));
+    if (record == 0) continue;
+    const std::string declared =
+        std::to_string(element.count) + " declared " +
+        (element.name == "vertex" ? std::string("points") : Quote(element.name) + " records");
+    const std::string records = (exact ? "records of " : "records of at least ") + Bytes(record) +
+                                ", element " + Quote(element.name) + " on header line " +
+                                std::to_string(element.header_line);
+    if (exact) {
+      const uint64_t whole = (size - start) / record;
+      if (element.count <= whole) {
+        start += element.count * record;
+        continue;
+      }
+      return ByteError(file.path(), start + whole * record,
+                       "truncated: the file ends after " + std::to_string(whole) + " of " +
+                           declared + " (" + records + "; the file has " + Bytes(size - start) +
+                           " from its first record)");
+    }
+    // The last ascii line needs no "\n".
+    if (element.count <= (ascii ? body + 1 : body) / record) continue;
+    if (ascii) {
+      return LineError(file.path(), element.header_line,
+                       "truncated: element " + Quote(element.name) + " declares " +
+                           std::to_string(element.count) + " records, lines of at least " +
+                           Bytes(record) + ", more than the " + Bytes(body) +
+                           " after the header hold (the file ends at byte " + std::to_string(size) +
+                           ")");
+    }
+    return ByteError(file.path(), size,
+                     "truncated: the file ends here, " + Bytes(body) +
+                         " after the header, too few for the " + declared + " (" + records + ")");
   }
   return Status::Ok();
 }

@@ -88,6 +88,17 @@ Result<bool> SkipBinaryListItems(FileReader& file, PlyScalar item_type, uint64_t
 // Skips every record of `element`, which must be the next one in the file.
 Status SkipPlyElement(FileReader& file, const PlyHeader& header, const PlyElement& element);
 
+// Checks, before any record is read, that a file of known size can hold what the header
+// declares for elements [0, end), so no count is trusted with memory the file could not fill.
+// A binary element needs count × its record size bytes (for records with lists, the smallest
+// record: the counts, no items); an ascii one at least 2 bytes a record ("0\n"). While every
+// element so far has fixed-size binary records the check is exact, and a file that ends early is
+// refused as the reader would refuse it on reaching its end: "byte B: truncated: the file ends
+// after K of N declared points", B the first byte of the record the file cuts. Otherwise only an
+// element the whole body could not hold is refused, naming its header line and the file's end.
+// Files of unknown size (pipes) pass: their readers allocate as the records arrive.
+Status CheckPlyBodySize(const FileReader& file, const PlyHeader& header, size_t end);
+
 // INVALID_ARGUMENT when anything but blank lines (ascii) or any byte (binary) follows;
 // `after` says what it follows, e.g. "the 10 declared points".
 Status CheckNothingFollows(FileReader& file, const PlyHeader& header, const std::string& after);

@@ -1,6 +1,7 @@
 #include "core/io/ply_vertex_reader.h"
 
 #include <algorithm>
+#include <cfloat>
 #include <cmath>
 #include <cstdio>
 
@@ -23,10 +24,23 @@ std::string FormatNumber(double value) {
 
 }  // namespace
 
-std::string CoordinateProblem(uint64_t point, int axis, float value) {
-  if (std::isfinite(value)) return "";
-  return "point index " + std::to_string(point) + ": non-finite coordinate " + kFieldNames[axis] +
-         " = " + FormatNumber(value) + " (coordinates must be finite, not NaN or infinite)";
+std::string CoordinateProblem(uint64_t point, int axis, double read, double origin) {
+  if (std::isfinite(NarrowToFloat(read - origin))) return "";
+  const std::string where = "point index " + std::to_string(point) + ": ";
+  const std::string value = std::string(kFieldNames[axis]) + " = " + FormatNumber(read);
+  if (!std::isfinite(read)) {
+    return where + "non-finite coordinate " + value +
+           " (coordinates must be finite, not NaN or infinite)";
+  }
+  const std::string limit = FormatNumber(FLT_MAX);
+  if (origin == 0) {
+    return where + "coordinate out of range: " + value + " is beyond a float's range (±" + limit +
+           "), in which pcm holds positions";
+  }
+  return where + "coordinate out of range: " + value + " lies " + FormatNumber(read - origin) +
+         " from the cloud's origin (" + kFieldNames[axis] + " = " + FormatNumber(origin) +
+         ", its first point rounded), beyond the ±" + limit +
+         " a float offset from it can hold, in which pcm holds positions";
 }
 
 std::string FeatureProblem(uint64_t point, double value) {
@@ -190,8 +204,11 @@ Status PlyVertexReader::DecodeBlock(const uint8_t* records, uint64_t base_offset
     if (positions[i].allFinite()) [[likely]]
       continue;
     int axis = std::isfinite(positions[i].x()) ? (std::isfinite(positions[i].y()) ? kZ : kY) : kX;
-    return ByteError(path_, base_offset + i * record_size + slots_[axis].offset,
-                     CoordinateProblem(points_read_ + first + i, axis, positions[i][axis]));
+    const uint8_t* value = records + i * record_size + slots_[axis].offset;
+    return ByteError(
+        path_, base_offset + i * record_size + slots_[axis].offset,
+        CoordinateProblem(points_read_ + first + i, axis,
+                          LoadAsDouble<kSwap>(value, slots_[axis].type), origin_[axis]));
   }
   if (attributes_.normals) {
     DecodeTriples<kSwap>(records, record_size, n, &slots_[kNx], batch.normals().data() + first);
@@ -219,7 +236,7 @@ Status PlyVertexReader::Store(const FieldValues& values, size_t i, PointBatch& b
   for (int axis = kX; axis <= kZ; ++axis) {
     position[axis] = NarrowToFloat(values[axis] - origin_[axis]);
     if (!std::isfinite(position[axis])) {
-      return where(axis, CoordinateProblem(point, axis, position[axis]));
+      return where(axis, CoordinateProblem(point, axis, values[axis], origin_[axis]));
     }
   }
   if (attributes_.normals) {
@@ -293,12 +310,18 @@ Result<PlyVertexReader::FieldValues> PlyVertexReader::ParseAsciiRecord(const Fil
     }
     int f = property_field_[p];
     if (f < 0) continue;
-    // Coordinates and normals are parsed to float directly (one rounding, not two).
+    // Values of float properties are parsed to float directly (one rounding, not two); double
+    // ones in double, so that offsets from a large origin keep their digits.
     std::optional<double> value;
-    if (f == kFeature) {
+    if (f == kFeature || property.type == PlyScalar::kFloat64) {
       value = ParseDouble(field);
     } else if (std::optional<float> narrow = ParseFloat(field)) {
       value = *narrow;
+      if (std::optional<double> wide;
+          !std::isfinite(*narrow) && (wide = ParseDouble(field)) && std::isfinite(*wide)) {
+        return error("value out of range: " + Quote(field) + context() +
+                     " is beyond a float's range (±" + FormatNumber(FLT_MAX) + ")");
+      }
     }
     if (!value.has_value()) return error("non-numeric value " + Quote(field) + context());
     values[f] = *value;

@@ -77,8 +77,13 @@ class PlyVertexReader {
   bool origin_fixed_ = false;
 };
 
-// "point index 12: non-finite coordinate x = nan ...", or "" when the value is allowed.
-std::string CoordinateProblem(uint64_t point, int axis, float value);
+// What is wrong with coordinate `axis` (0 x, 1 y, 2 z) of point `point`, `read` as the file
+// holds it, when its float offset from the cloud's origin `origin` (that axis of
+// CloudInfo::origin) is not finite: "point index 12: non-finite coordinate x = nan ..." when the
+// file's value is NaN or infinite, else "point index 12: coordinate out of range: x = 3.4e+38
+// ..." (finite, but beyond a float's ±3.4e38 once the origin is taken off). "" when the offset
+// is finite.
+std::string CoordinateProblem(uint64_t point, int axis, double read, double origin = 0);
 inline bool IsFeatureValue(double value) { return value == 0 || value == 1 || value == 2; }
 // "point index 12: invalid feature value 3 ...", or "" when the value is 0, 1 or 2.
 std::string FeatureProblem(uint64_t point, double value);

@@ -55,8 +55,9 @@ Status XyzSource::Start(bool read_normals) {
                          " values; expected 3 (x y z) or 6 (x y z nx ny nz)");
   }
   columns_ = fields.count;
-  PCM_RETURN_IF_ERROR(ParseLine(*line));
+  // The origin first: ParseLine checks offsets from it.
   info_.origin = OriginFor(Vec3d(values_[0], values_[1], values_[2]));
+  PCM_RETURN_IF_ERROR(ParseLine(*line));
   pending_ = true;
   info_.format = "xyz";
   info_.attributes.normals = columns_ == 6 && read_normals;
@@ -81,7 +82,7 @@ Status XyzSource::ParseLine(std::string_view line) {
   for (int axis = 0; axis < 3; ++axis) {
     const float offset = NarrowToFloat(values_[axis] - info_.origin[axis]);
     if (!std::isfinite(offset)) {
-      return error(CoordinateProblem(points_read_, axis, offset));
+      return error(CoordinateProblem(points_read_, axis, values_[axis], info_.origin[axis]));
     }
   }
   return Status::Ok();
@@ -90,8 +91,7 @@ Status XyzSource::ParseLine(std::string_view line) {
 Result<PointBatch> XyzSource::NextChunk() {
   PointBatch batch(info_.attributes);
   if (at_end_) return batch;
-  batch.Reserve(
-      static_cast<size_t>(std::min<uint64_t>(chunk_points_, file_->RemainingBound() / 6 + 1)));
+  batch.Reserve(file_->ReserveBound(chunk_points_, 6));
   while (batch.size() < chunk_points_) {
     if (!pending_) {
       PCM_ASSIGN_OR_RETURN(std::optional<std::string_view> line, NextContentLine(*file_, true));
@@ -138,7 +138,7 @@ Result<PointBatch> OffSource::NextChunk() {
   PointBatch batch(info_.attributes);
   size_t n =
       static_cast<size_t>(std::min<uint64_t>(chunk_points_, header_.vertex_count - points_read_));
-  batch.Reserve(static_cast<size_t>(std::min<uint64_t>(n, file_->RemainingBound() / 6 + 1)));
+  batch.Reserve(file_->ReserveBound(n, 6));
   for (size_t i = 0; i < n; ++i) {
     PCM_ASSIGN_OR_RETURN(OffVertex vertex, ReadOffVertex(*file_, header_, points_read_));
     if (info_.attributes.normals) {
@@ -177,6 +177,7 @@ Result<std::unique_ptr<PointSource>> OpenOffSource(std::unique_ptr<FileReader> f
                      "zero points: the counts line declares 0 vertices (a point cloud needs at "
                      "least one)");
   }
+  PCM_RETURN_IF_ERROR(CheckOffBodySize(*file, header, /*with_faces=*/false));
   return std::unique_ptr<PointSource>(std::make_unique<OffSource>(
       std::move(file), header, options.read_normals, std::max<size_t>(options.chunk_points, 1)));
 }

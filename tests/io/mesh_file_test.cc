@@ -136,6 +136,27 @@ TEST_F(MeshErrorTest, Off) {
   EXPECT_THAT(status.message(), AllOf(HasSubstr("trail.off:7:"), HasSubstr("trailing data")));
 }
 
+// Counts the file's size cannot hold are refused before anything is read or allocated.
+TEST_F(MeshErrorTest, DeclaredCountsBeyondTheFileAreRefused) {
+  RecordEncoder vertices("binary_little_endian");
+  for (int i = 0; i < 9; ++i) vertices.Scalar("float", i);
+  const std::string ply =
+      "ply\nformat binary_little_endian 1.0\nelement vertex 3\n"
+      "property float x\nproperty float y\nproperty float z\n"
+      "element face 1000000000000\nproperty list uchar int vertex_indices\nend_header\n" +
+      vertices.body();
+  Status status = ErrorFor("faces.ply", ply);
+  EXPECT_EQ(status.code(), StatusCode::kInvalidArgument);
+  EXPECT_THAT(status.message(),
+              AllOf(HasSubstr("faces.ply: byte " + std::to_string(ply.size()) + ": truncated"),
+                    HasSubstr("1000000000000 declared 'face' records"),
+                    HasSubstr("records of at least 1 byte"), HasSubstr("'face' on header line 7")));
+  status = ErrorFor("faces.off", "OFF\n3 1000000000000 0\n0 0 0\n1 0 0\n0 1 0\n");
+  EXPECT_THAT(status.message(),
+              AllOf(HasSubstr("faces.off:2: truncated"),
+                    HasSubstr("3 vertices and 1000000000000 faces"), HasSubstr("byte 40")));
+}
+
 TEST_F(MeshErrorTest, Ply) {
   std::string header =
       "ply\nformat binary_little_endian 1.0\nelement vertex 3\n"

@@ -3,9 +3,12 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <string>
+#include <utility>
 
 #include "core/io/point_file.h"
 #include "tests/io/io_test_util.h"
@@ -16,6 +19,7 @@ namespace {
 
 using ::testing::AllOf;
 using ::testing::HasSubstr;
+using ::testing::Not;
 
 // The first error from opening `path` and reading all of it, or OK.
 Status ReadError(const std::string& path, const ReadOptions& options = {}) {
@@ -158,9 +162,148 @@ TEST_F(PlyErrorTest, AsciiNanAndInfinity) {
   status = ErrorFor("inf.ply", AsciiPly(1, "0 0 -inf\n"));
   EXPECT_THAT(status.message(),
               AllOf(HasSubstr("inf.ply:8:"), HasSubstr("point index 0"), HasSubstr("z = -inf")));
-  // Finite as a double, infinite as a float.
+  // Finite as a double, beyond a float property's range: said so, not called infinite.
   status = ErrorFor("huge.ply", AsciiPly(1, "0 1e300 0\n"));
-  EXPECT_THAT(status.message(), AllOf(HasSubstr("huge.ply:8:"), HasSubstr("non-finite")));
+  EXPECT_THAT(status.message(),
+              AllOf(HasSubstr("huge.ply:8:"), HasSubstr("out of range"), HasSubstr("'1e300'"),
+                    HasSubstr("'y'"), HasSubstr("point index 0"), Not(HasSubstr("non-finite"))));
+}
+
+// How many times `needle` occurs in `text`.
+size_t Occurrences(const std::string& text, const std::string& needle) {
+  size_t n = 0;
+  for (size_t at = text.find(needle); at != std::string::npos; at = text.find(needle, at + 1)) ++n;
+  return n;
+}
+
+// Finite coordinates whose offsets from the origin (the first point, rounded) leave float's
+// range: refused as out of range, naming the value the file holds, not as "non-finite".
+TEST_F(PlyErrorTest, CoordinatesBeyondFloatOffsetsAreOutOfRange) {
+  constexpr float kMax = std::numeric_limits<float>::max();
+  std::string header = BinaryHeader(3);
+  Status status =
+      ErrorFor("flt_max.ply", header + FloatRecords({{-kMax, 0, 0}, {-kMax, 1, 0}, {kMax, 0, 0}}));
+  EXPECT_EQ(status.code(), StatusCode::kInvalidArgument);
+  EXPECT_THAT(status.message(),
+              AllOf(HasSubstr("flt_max.ply: byte " + std::to_string(header.size() + 24)),
+                    HasSubstr("point index 2"), HasSubstr("coordinate out of range"),
+                    HasSubstr("x = 3.40282347e+38"), HasSubstr("origin"),
+                    Not(HasSubstr("non-finite")), Not(HasSubstr("inf"))));
+
+  const std::string doubles =
+      "ply\nformat ascii 1.0\nelement vertex 2\nproperty double x\nproperty double y\n"
+      "property double z\nend_header\n";
+  status = ErrorFor("e300.ply", doubles + "1e300 0 0\n-1e300 0 0\n");
+  EXPECT_THAT(status.message(), AllOf(HasSubstr("e300.ply:9:"), HasSubstr("point index 1"),
+                                      HasSubstr("coordinate out of range"),
+                                      HasSubstr("x = -1e+300"), Not(HasSubstr("non-finite"))));
+  status = ErrorFor("e300.xyz", "1e300 0 0\n-1e300 0 0\n");
+  EXPECT_THAT(status.message(), AllOf(HasSubstr("e300.xyz:2:"), HasSubstr("point index 1"),
+                                      HasSubstr("coordinate out of range")));
+
+  // Doubles that large but close together are a cloud like any other, offsets from its origin.
+  WriteFile(dir_.File("near.ply"), doubles + "1e300 0 0\n1e300 1 0\n");
+  Vec3d origin;
+  Result<PointBatch> near = ReadPointFile(dir_.File("near.ply"), {}, &origin);
+  ASSERT_TRUE(near.ok()) << near.status().ToString();
+  EXPECT_EQ(origin.x(), 1e300);
+  EXPECT_EQ(near->positions()[1], Vec3f(0, 1, 0));
+}
+
+// A count the file's size cannot hold is refused when the file is opened, before anything is
+// allocated for it (a header declaring 10^12 points used to end in std::bad_alloc).
+TEST_F(PlyErrorTest, DeclaredCountsBeyondTheFileAreRefusedAtOpen) {
+  auto open_error = [&](const std::string& name, const std::string& contents) {
+    path_ = dir_.File(name);
+    WriteFile(path_, contents);
+    Result<std::unique_ptr<PointSource>> source = OpenPointFile(path_);
+    return source.ok() ? Status::Ok() : source.status();
+  };
+  const std::string binary =
+      "ply\nformat binary_little_endian 1.0\nelement vertex 1000000000000\n" +
+      std::string(kXyzHeader) + "end_header\n";
+  Status status = open_error("huge.ply", binary);
+  EXPECT_EQ(status.code(), StatusCode::kInvalidArgument);
+  EXPECT_THAT(status.message(),
+              AllOf(HasSubstr("huge.ply: byte " + std::to_string(binary.size()) + ": truncated"),
+                    HasSubstr("0 of 1000000000000 declared points"), HasSubstr("'vertex'"),
+                    HasSubstr("header line 3")));
+  EXPECT_EQ(Occurrences(status.message(), "huge.ply"), 1u) << status.message();
+
+  // Cut after 2 of 4 records: the same message the reader gives at the cut.
+  status = open_error("cut.ply", BinaryHeader(4) + FloatRecords({{1, 2, 3}, {4, 5, 6}}) + "ab");
+  EXPECT_THAT(status.message(),
+              AllOf(HasSubstr("cut.ply: byte " + std::to_string(BinaryHeader(4).size() + 24)),
+                    HasSubstr("truncated"), HasSubstr("2 of 4 declared points")));
+
+  // A fixed-size element before `vertex`.
+  status = open_error("faces.ply",
+                      "ply\nformat binary_big_endian 1.0\nelement face 1000000000000\n"
+                      "property int a\nelement vertex 1\n" +
+                          std::string(kXyzHeader) + "end_header\n" + std::string(12, '\0'));
+  EXPECT_THAT(status.message(), AllOf(HasSubstr("faces.ply: byte"), HasSubstr("truncated"),
+                                      HasSubstr("1000000000000 declared 'face' records")));
+
+  // Records with lists, and ascii ones: at least their counts, or 2 bytes a line.
+  status =
+      open_error("list.ply", "ply\nformat binary_little_endian 1.0\nelement vertex 400000000\n" +
+                                 std::string(kXyzHeader) +
+                                 "property list uchar int n\nend_header\n" + std::string(26, '\0'));
+  EXPECT_THAT(
+      status.message(),
+      AllOf(HasSubstr("list.ply: byte " + std::to_string(ReadFileBytes(path_).size()) +
+                      ": truncated"),
+            HasSubstr("400000000 declared points"), HasSubstr("records of at least 13 bytes"),
+            HasSubstr("'vertex' on header line 3"), HasSubstr("26 bytes after the header")));
+  status = open_error("ascii.ply", AsciiPly(1000000, "1 2 3\n"));
+  EXPECT_THAT(status.message(),
+              AllOf(HasSubstr("ascii.ply:3: truncated"), HasSubstr("'vertex' declares 1000000"),
+                    HasSubstr("at least 2 bytes"), HasSubstr("6 bytes after the header")));
+  // A few lines short is still found where the file ends, naming the line.
+  status = ErrorFor("short.ply", AsciiPly(3, "1 2 3\n4 5 6\n"));
+  EXPECT_THAT(status.message(),
+              AllOf(HasSubstr("short.ply:9:"), HasSubstr("truncated"), HasSubstr("2 of 3")));
+}
+
+// The header's size is bounded (kMaxPlyHeaderBytes, 1 MiB), and parsing it is linear: tens of
+// thousands of properties or elements parse at once (they took seconds: each name was compared
+// with every one before it).
+TEST_F(PlyErrorTest, LongHeadersParseInLinearTimeUpToTheirLimit) {
+  auto name = [](size_t i) {
+    std::string text = "a";
+    for (; i > 0; i /= 26) text += static_cast<char>('a' + i % 26);
+    return text;
+  };
+  constexpr size_t kMany = 50'000;
+  std::string properties = BinaryHeader(1).substr(0, BinaryHeader(1).size() - 11);
+  for (size_t i = 0; i < kMany; ++i) properties += "property char " + name(i) + "\n";
+  properties += "end_header\n";
+  ASSERT_LT(properties.size(), size_t{1} << 20);
+  properties += FloatRecords({{1, 2, 3}}) + std::string(kMany, '\0');
+  std::string elements = "ply\nformat ascii 1.0\n";
+  for (size_t i = 0; i < kMany; ++i) elements += "element " + name(i) + " 0\n";
+  elements += "element vertex 1\n" + std::string(kXyzHeader) + "end_header\n1 2 3\n";
+  ASSERT_LT(elements.size(), size_t{1} << 20);
+  for (const auto& [file, contents] :
+       {std::pair{"properties.ply", properties}, std::pair{"elements.ply", elements}}) {
+    WriteFile(dir_.File(file), contents);
+    const auto start = std::chrono::steady_clock::now();
+    Result<PointBatch> read = ReadPointFile(dir_.File(file));
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    ASSERT_TRUE(read.ok()) << read.status().ToString();
+    EXPECT_EQ(read->positions()[0], Vec3f(1, 2, 3));
+    std::printf("%s: %zu header bytes parsed in %.3f s\n", file, contents.size(), seconds);
+    EXPECT_LT(seconds, 1.0) << file;
+  }
+
+  std::string comments = "ply\nformat ascii 1.0\n";
+  while (comments.size() <= (size_t{1} << 20))
+    comments += "comment " + std::string(100, 'c') + "\n";
+  Status status = ErrorFor("long.ply", comments + AsciiPly(1, "1 2 3\n").substr(21));
+  EXPECT_EQ(status.code(), StatusCode::kInvalidArgument);
+  EXPECT_THAT(status.message(), AllOf(HasSubstr("long.ply:"), HasSubstr("header longer than"),
+                                      HasSubstr("1048576 bytes")));
 }
 
 TEST_F(PlyErrorTest, BinaryTruncated) {
@@ -216,8 +359,10 @@ TEST_F(PlyErrorTest, BinaryInfinityInDoubleWithLists) {
 }
 
 TEST_F(PlyErrorTest, BinaryTruncatedInsideList) {
+  // Two records declared, as many bytes as two records with empty lists take (so the file passes
+  // the size check at open): the second's list is cut.
   std::string header =
-      "ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\n"
+      "ply\nformat binary_little_endian 1.0\nelement vertex 2\nproperty float x\n"
       "property float y\nproperty float z\nproperty list uchar int n\nend_header\n";
   RecordEncoder body("binary_little_endian");
   for (int i = 0; i < 3; ++i) body.Scalar("float", i);
@@ -227,7 +372,7 @@ TEST_F(PlyErrorTest, BinaryTruncatedInsideList) {
   body.Scalar("int", 1);
   Status status = ErrorFor("list.ply", header + body.body());
   EXPECT_THAT(status.message(),
-              AllOf(HasSubstr("list.ply: byte"), HasSubstr("truncated"), HasSubstr("1 of 3")));
+              AllOf(HasSubstr("list.ply: byte"), HasSubstr("truncated"), HasSubstr("1 of 2")));
 }
 
 TEST_F(PlyErrorTest, TruncatedElementBeforeVertex) {

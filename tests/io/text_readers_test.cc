@@ -190,6 +190,12 @@ TEST_F(TextReaderTest, OffErrors) {
   status = ErrorFor("zero.off", "OFF\n0 0 0\n");
   EXPECT_THAT(status.message(), AllOf(HasSubstr("zero.off:2:"), HasSubstr("zero points")));
 
+  // A count the file's size cannot hold, refused before anything is allocated for it.
+  status = ErrorFor("huge.off", "OFF\n1000000000000 0 0\n1 2 3\n");
+  EXPECT_THAT(status.message(),
+              AllOf(HasSubstr("huge.off:2: truncated"), HasSubstr("1000000000000 vertices"),
+                    HasSubstr("6 bytes after it"), HasSubstr("byte 28")));
+
   status = ErrorFor("short.off", "OFF\n3 0 0\n1 2 3\n4 5 6\n");
   EXPECT_THAT(status.message(),
               AllOf(HasSubstr("short.off:4:"), HasSubstr("truncated"), HasSubstr("2 of 3")));
