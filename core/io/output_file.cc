@@ -6,18 +6,62 @@
 
 #include <cerrno>
 #include <cstdio>
+#include <cstdlib>
 
 #include "core/io/io_errors.h"
 
 namespace pcm::io_internal {
 
+namespace {
+
+const char* KindOf(mode_t mode) {
+  if (S_ISDIR(mode)) return "a directory";
+  if (S_ISCHR(mode)) return "a character device";
+  if (S_ISBLK(mode)) return "a block device";
+  if (S_ISFIFO(mode)) return "a FIFO";
+  if (S_ISSOCK(mode)) return "a socket";
+  return "not a regular file";
+}
+
+Status NotARegularFile(const std::string& path, const std::string& what) {
+  return InvalidArgumentError(path + ": the output exists and is " + what +
+                              "; pcm writes an output as a regular file, which would replace it "
+                              "(give the path of a regular file or of none)");
+}
+
+}  // namespace
+
+Result<std::string> ResolveOutputPath(const std::string& path) {
+  struct stat st;
+  if (::lstat(path.c_str(), &st) != 0) {
+    if (errno == ENOENT) return path;
+    return ErrnoError(path, "cannot stat the output", errno);
+  }
+  if (S_ISREG(st.st_mode)) return path;
+  if (!S_ISLNK(st.st_mode)) return NotARegularFile(path, KindOf(st.st_mode));
+  struct stat target;
+  if (::stat(path.c_str(), &target) != 0) {
+    if (errno == ENOENT) return NotARegularFile(path, "a symbolic link to nothing");
+    return ErrnoError(path, "cannot stat the output's link target", errno);
+  }
+  if (!S_ISREG(target.st_mode)) {
+    return NotARegularFile(path, std::string("a symbolic link to ") + KindOf(target.st_mode));
+  }
+  std::unique_ptr<char, decltype(&std::free)> resolved(::realpath(path.c_str(), nullptr),
+                                                       &std::free);
+  if (resolved == nullptr) return ErrnoError(path, "cannot resolve the output's link", errno);
+  return std::string(resolved.get());
+}
+
 Result<std::unique_ptr<OutputFile>> OutputFile::Create(const std::string& path) {
-  std::string temp_path = path + ".tmp-XXXXXX";
+  PCM_ASSIGN_OR_RETURN(std::string target, ResolveOutputPath(path));
+  std::string temp_path = target + ".tmp-XXXXXX";
   UniqueFd fd(::mkostemp(temp_path.data(), O_CLOEXEC));
   if (!fd.valid()) return ErrnoError(path, "cannot create temporary file " + temp_path, errno);
   // mkstemp creates the file 0600; a finished cloud is an ordinary file.
   (void)::fchmod(fd.get(), 0644);
-  return std::unique_ptr<OutputFile>(new OutputFile(path, std::move(temp_path), std::move(fd)));
+  return std::unique_ptr<OutputFile>(
+      new OutputFile(path, std::move(target), std::move(temp_path), std::move(fd)));
 }
 
 OutputFile::~OutputFile() {
@@ -48,7 +92,11 @@ Status OutputFile::Commit() {
   if (int error = fd_.Reset(); error != 0) {
     return Fail(ErrnoError(path_, "cannot close (temporary file " + temp_path_ + ")", error));
   }
-  if (::rename(temp_path_.c_str(), path_.c_str()) != 0) {
+  // What is there now, in case it changed since Create.
+  if (struct stat st; ::lstat(target_.c_str(), &st) == 0 && !S_ISREG(st.st_mode)) {
+    return Fail(NotARegularFile(target_, KindOf(st.st_mode)));
+  }
+  if (::rename(temp_path_.c_str(), target_.c_str()) != 0) {
     return Fail(ErrnoError(path_, "cannot rename " + temp_path_ + " onto it", errno));
   }
   committed_ = true;

@@ -1,6 +1,12 @@
 // Private to core/io: an output file that appears under its name only when it is complete. Bytes
 // go to "<path>.tmp-XXXXXX" (mode 0644) beside `path`, renamed onto it by Commit; destroyed
 // without a Commit, the temporary file is removed. Not thread-safe.
+//
+// Only a regular file is replaced: what is at `path` must be nothing yet, a regular file, or a
+// symbolic link to a regular file, which is written through (the temporary file goes beside the
+// link's target and is renamed onto it; the link stays). Anything else there (a directory, a
+// device such as /dev/null, a FIFO, a socket, a link to one of those or to nothing) is refused
+// by Create, and again by Commit if it appeared meanwhile.
 #pragma once
 
 #include <sys/types.h>
@@ -15,6 +21,11 @@
 #include "core/io/file_reader.h"
 
 namespace pcm::io_internal {
+
+// The file an output at `path` replaces, as above: `path` itself, or the regular file a symbolic
+// link there leads to. INVALID_ARGUMENT naming `path` and what is there when that is not a
+// regular file.
+Result<std::string> ResolveOutputPath(const std::string& path);
 
 class OutputFile {
  public:
@@ -34,14 +45,18 @@ class OutputFile {
   const std::optional<Status>& error() const { return error_; }
 
  private:
-  OutputFile(std::string path, std::string temp_path, UniqueFd fd)
-      : path_(std::move(path)), temp_path_(std::move(temp_path)), fd_(std::move(fd)) {}
+  OutputFile(std::string path, std::string target, std::string temp_path, UniqueFd fd)
+      : path_(std::move(path)),
+        target_(std::move(target)),
+        temp_path_(std::move(temp_path)),
+        fd_(std::move(fd)) {}
   Status Fail(Status status) {
     error_ = status;
     return status;
   }
 
   std::string path_;
+  std::string target_;  // what Commit renames onto: path_, or the regular file a link leads to
   std::string temp_path_;
   UniqueFd fd_;
   bool committed_ = false;

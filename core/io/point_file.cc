@@ -9,6 +9,7 @@
 #include "core/io/format_detect.h"
 #include "core/io/io_errors.h"
 #include "core/io/origin.h"
+#include "core/io/output_file.h"
 #include "core/io/readers.h"
 
 namespace pcm {
@@ -62,6 +63,10 @@ Result<std::unique_ptr<PointSource>> OpenPointFile(const std::string& path,
       break;
   }
   return io_internal::OpenXyzSource(std::move(file), options);
+}
+
+Status CheckOutputFile(const std::string& path) {
+  return io_internal::ResolveOutputPath(path).status();
 }
 
 Result<PointBatch> ReadRest(PointSource& source) {

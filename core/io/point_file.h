@@ -59,6 +59,14 @@ struct PlyWriteOptions {
 Result<std::unique_ptr<PointSink>> OpenPlyWriter(const std::string& path,
                                                  const PlyWriteOptions& options);
 
+// Whether an output may be written at `path`, for a caller to ask before a job starts (the
+// writers ask again when they open it, and before the final rename): OK when nothing is there
+// yet, a regular file, or a symbolic link to a regular file (written through: the target is
+// replaced, the link kept). INVALID_ARGUMENT naming the path when a directory, a device (such as
+// /dev/null), a FIFO, a socket, or a link to one of those or to nothing is there, which the
+// output would otherwise replace. Does not check that the directory is writable.
+Status CheckOutputFile(const std::string& path);
+
 // Reads what is left of `source` into one batch, with the source's attributes.
 Result<PointBatch> ReadRest(PointSource& source);
 

@@ -4,8 +4,11 @@
 
 #include <signal.h>
 #include <sys/resource.h>
+#include <sys/stat.h>
 
+#include <filesystem>
 #include <string>
+#include <utility>
 
 #include "core/io/point_file.h"
 #include "tests/io/io_test_util.h"
@@ -19,6 +22,72 @@ using ::testing::HasSubstr;
 using ::testing::StartsWith;
 
 constexpr uint32_t kSeed = 99;
+
+bool IsFifo(const std::string& path) {
+  struct stat st;
+  return ::lstat(path.c_str(), &st) == 0 && S_ISFIFO(st.st_mode);
+}
+
+// The final rename replaced whatever was at the output's path: a FIFO, a directory's name (as a
+// link), a device such as /dev/null became a regular file. Now they are refused, naming the
+// path, both before a job (CheckOutputFile) and when the writer opens and commits.
+TEST(PlyWriterTest, RefusesOutputsThatAreNotRegularFiles) {
+  ScratchDir dir;
+  const PointBatch cloud = RandomCloud(10, kSeed, {});
+  const std::string fifo = dir.File("fifo.ply");
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0644), 0);
+  const std::string subdir = dir.File("sub.ply");
+  std::filesystem::create_directory(subdir);
+  const std::string to_dir = dir.File("to-dir.ply");
+  std::filesystem::create_directory_symlink(subdir, to_dir);
+  const std::string dangling = dir.File("dangling.ply");
+  std::filesystem::create_symlink(dir.File("absent.ply"), dangling);
+  for (const auto& [path, kind] : {std::pair{fifo, "a FIFO"},
+                                   {subdir, "a directory"},
+                                   {to_dir, "a symbolic link to a directory"},
+                                   {dangling, "a symbolic link to nothing"}}) {
+    for (const Status& status : {CheckOutputFile(path), WritePlyFile(path, cloud)}) {
+      EXPECT_EQ(status.code(), StatusCode::kInvalidArgument) << path;
+      EXPECT_THAT(status.message(), AllOf(StartsWith(path + ": "), HasSubstr(kind))) << path;
+    }
+  }
+  EXPECT_TRUE(IsFifo(fifo));
+  EXPECT_TRUE(std::filesystem::is_directory(subdir));
+  EXPECT_TRUE(std::filesystem::is_symlink(to_dir));
+  EXPECT_TRUE(CheckOutputFile("/dev/null").message().find("a character device") !=
+              std::string::npos);
+  EXPECT_TRUE(CheckOutputFile(dir.File("new.ply")).ok());
+
+  // Something that appears at the path while the job runs is not replaced either.
+  const std::string late = dir.File("late.ply");
+  Result<std::unique_ptr<PointSink>> sink = OpenPlyWriter(late, PlyWriteOptions{});
+  ASSERT_TRUE(sink.ok()) << sink.status().ToString();
+  ASSERT_TRUE((*sink)->Write(cloud).ok());
+  ASSERT_EQ(::mkfifo(late.c_str(), 0644), 0);
+  Status commit = (*sink)->Commit();
+  EXPECT_THAT(commit.message(), AllOf(HasSubstr(late), HasSubstr("a FIFO")));
+  sink->reset();
+  EXPECT_TRUE(IsFifo(late));
+  EXPECT_EQ(dir.EntryCount(), 5u) << "no temporary file left";
+}
+
+// A symbolic link to a regular file is written through: the target gets the cloud, the link
+// stays a link.
+TEST(PlyWriterTest, WritesThroughALinkToARegularFile) {
+  ScratchDir dir;
+  const std::string target = dir.File("target.ply"), link = dir.File("link.ply");
+  WriteFile(target, "old");
+  std::filesystem::create_symlink(target, link);
+  const PointBatch cloud = RandomCloud(10, kSeed, {});
+  ASSERT_TRUE(CheckOutputFile(link).ok());
+  Status status = WritePlyFile(link, cloud);
+  ASSERT_TRUE(status.ok()) << status.ToString();
+  EXPECT_TRUE(std::filesystem::is_symlink(link));
+  Result<PointBatch> read = ReadPointFile(target);
+  ASSERT_TRUE(read.ok()) << read.status().ToString();
+  ExpectSameCloud(*read, cloud);
+  EXPECT_EQ(dir.EntryCount(), 2u);
+}
 
 TEST(PlyWriterTest, RoundTripsEveryAttributeSet) {
   SCOPED_TRACE("seed " + std::to_string(kSeed));
