@@ -7,6 +7,7 @@
 #include "core/io/read_ahead.h"
 #include "core/pipeline/job_io.h"
 #include "core/pipeline/tile_adapters.h"
+#include "core/refine/refine_round.h"
 #include "core/refine/tiled_refine.h"
 #include "core/tiles/spill_file.h"
 #include "core/tiles/tile_set.h"
@@ -224,7 +225,8 @@ Result<RefineStats> RefineInTiles(PointSource& source, const RefineOptions& opti
   tiling.attributes = Attributes{.normals = true, .features = true};
   tiling.margin = 1e-3;     // refinement's round cube (RefineRoundTiled)
   ReadAhead ahead(source);  // parsed on a thread of its own while the tiler spills it
-  PCM_ASSIGN_OR_RETURN(TileSet input, BuildTileSet(ahead, storage, tiling, context));
+  pipeline_internal::UnitNormalCheck checked(ahead, refine_internal::kUnitNormalTolerance);
+  PCM_ASSIGN_OR_RETURN(TileSet input, BuildTileSet(checked, storage, tiling, context));
   summary.seconds_read = SecondsSince(start);
   const uint64_t input_points = input.points();
   PCM_ASSIGN_OR_RETURN(const uint64_t target, RefineTarget(options, input_points));
@@ -298,7 +300,7 @@ Result<RefineJobSummary> RunRefineJob(PointSource& source, const SinkFactory& op
   }
   PCM_RETURN_IF_ERROR(PlannedRefineTarget(options, source.info()).status());
   tbb::task_arena arena(context.threads > 0 ? context.threads : tbb::task_arena::automatic);
-  Result<RefineJobSummary> outcome = arena.execute([&]() -> Result<RefineJobSummary> {
+  auto outcome = pipeline_internal::ExecuteInArena(arena, [&]() -> Result<RefineJobSummary> {
     PCM_ASSIGN_OR_RETURN(const JobDirectory dir, JobDirectory::Create(WorkDirParent(engine)));
     std::unique_ptr<TileStorage> local;
     TileStorage* storage = engine.storage;

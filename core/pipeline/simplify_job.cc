@@ -79,7 +79,7 @@ Result<SimplifyJobSummary> RunSimplifyJob(PointSource& source, const SinkFactory
   SimplifyJobSummary summary;
   summary.input_format = source.info().format;
   tbb::task_arena arena(context.threads > 0 ? context.threads : tbb::task_arena::automatic);
-  Result<SimplifyJobSummary> outcome = arena.execute([&]() -> Result<SimplifyJobSummary> {
+  auto outcome = pipeline_internal::ExecuteInArena(arena, [&]() -> Result<SimplifyJobSummary> {
     auto start = Clock::now();
     PCM_ASSIGN_OR_RETURN(const JobDirectory dir, JobDirectory::Create(WorkDirParent(engine)));
     std::unique_ptr<TileStorage> local;

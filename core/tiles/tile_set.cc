@@ -2,9 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <new>
 #include <optional>
 #include <span>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
@@ -127,7 +129,21 @@ class TileSetBuilder {
   // Otherwise the chunk that did not fit is left in pending_.
   Result<bool> ReadWhileFits(Throttle& progress) {
     held_ = PointBatch(set_.attributes_);
-    if (const auto declared = source_.info().point_count) held_.Reserve(*declared);
+    if (const auto declared = source_.info().point_count) {
+      // At most InMemoryPoints() (Build). File sources check their count against the file's
+      // size when they open; a count a stream declares may still be more than the process can
+      // have, which is refused here rather than thrown.
+      const std::string no_room = "the input declares " + Points(*declared) +
+                                  ", more than this process can allocate room for in memory "
+                                  "(is the memory limit above what it may use?)";
+      try {
+        held_.Reserve(static_cast<size_t>(std::min(*declared, options_.InMemoryPoints())));
+      } catch (const std::bad_alloc&) {
+        return ResourceExhaustedError(no_room);
+      } catch (const std::length_error&) {  // beyond a vector's max_size()
+        return ResourceExhaustedError(no_room);
+      }
+    }
     while (true) {
       PCM_ASSIGN_OR_RETURN(PointBatch chunk, Next("reading its input"));
       if (chunk.empty()) return true;

@@ -257,5 +257,28 @@ TEST_F(TiledRefineJobTest, AMovedCloudRefinedInTilesGivesTheMovedResult) {
   EXPECT_EQ(EntriesIn(work), 0u);
 }
 
+// A normal that is not unit length is refused naming the point's index in the input (the
+// message named its coordinates only), as the input is read.
+TEST(RefineJobInputTest, ANonUnitNormalIsNamedByItsIndex) {
+  testing::ScratchDir dir;
+  PointBatch cloud({.normals = true});
+  for (int i = 0; i < 2'000; ++i) {
+    cloud.Append(Vec3f(float(i % 40), float(i / 40), 0), Vec3f(0, 0, i == 777 ? 2.0f : 1.0f));
+  }
+  const std::string input = dir.File("normals.ply"), output = dir.File("out.ply");
+  ASSERT_TRUE(WritePlyFile(input, cloud).ok());
+  auto source = OpenPointFile(input);
+  ASSERT_TRUE(source.ok()) << source.status().ToString();
+  RefineOptions options;
+  options.factor = 2;
+  auto summary = RunRefineJob(**source, PlySink(output), options);
+  ASSERT_FALSE(summary.ok());
+  EXPECT_EQ(summary.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(summary.status().message().find("point index 777: normal (0, 0, 2) has length 2"),
+            std::string::npos)
+      << summary.status().message();
+  EXPECT_FALSE(std::filesystem::exists(output));
+}
+
 }  // namespace
 }  // namespace pcm

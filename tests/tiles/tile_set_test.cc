@@ -135,6 +135,30 @@ PointBatch Concatenate(const std::vector<PointBatch>& tiles, Attributes attribut
   return all;
 }
 
+// A stream may declare more points than the process can have room for (a file's reader checks
+// its count against the file's size; a stream has none): refused as RESOURCE_EXHAUSTED, not a
+// std::bad_alloc that ends the process. (AddressSanitizer aborts on such a request instead of
+// throwing, so the case is not run under it.)
+TEST(TileSetTest, ADeclaredCountBeyondMemoryIsRefusedNotThrown) {
+#if defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "AddressSanitizer aborts on a request this large";
+#endif
+  const PointBatch& cloud = Fandisk(2'000);
+  ScratchDir dir;
+  auto storage = LocalTileStorage();
+  BatchSource source(cloud, 300);
+  constexpr uint64_t kDeclared = uint64_t{1} << 52;  // 4.5e15 points: 54 PB of positions
+  source.mutable_info().point_count = kDeclared;
+  TileSetOptions options = Options(dir, cloud.size());
+  options.in_memory_points = kDeclared;
+  Result<TileSet> set = BuildTileSet(source, *storage, options, JobContext{});
+  ASSERT_FALSE(set.ok());
+  EXPECT_EQ(set.status().code(), StatusCode::kResourceExhausted) << set.status().ToString();
+  EXPECT_NE(set.status().message().find(std::to_string(kDeclared) + " points"), std::string::npos)
+      << set.status().message();
+  EXPECT_EQ(dir.EntryCount(), 0u);
+}
+
 TEST(TileSetTest, SmallCloudStaysInMemoryAndWritesNothing) {
   const PointBatch& cloud = Fandisk(2'000);
   ScratchDir dir;
