@@ -75,6 +75,10 @@ std::string Status::ToString() const {
 
 Status Status::WithContext(const std::string& context) const {
   if (ok()) return *this;
+  if (message_.size() > context.size() && message_.starts_with(context) &&
+      message_[context.size()] == ':') {
+    return *this;
+  }
   return Status(code_, context + ": " + message_);
 }
 

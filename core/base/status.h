@@ -44,7 +44,10 @@ class [[nodiscard]] Status {
   // "INVALID_ARGUMENT: message", or "OK".
   std::string ToString() const;
 
-  // Returns a copy whose message is `context + ": " + message()`; OK stays OK.
+  // Returns a copy whose message is `context + ": " + message()`; OK stays OK. A message that
+  // already starts with the context and a colon (a reader's "path:line: ..." or "path: byte
+  // N: ...", given the path) is kept as it is, so a file is named once however many layers add
+  // it.
   Status WithContext(const std::string& context) const;
 
  private:

@@ -35,5 +35,17 @@ TEST(StatusTest, ResultCarriesValueOrError) {
             "file a.ply: value -1 is not positive");
 }
 
+// A context the message already starts with (a reader's "path:line:" or "path: byte N:") is not
+// added again: "x.ply: x.ply: byte 4927: truncated" named the file twice.
+TEST(StatusTest, WithContextNamesAFileOnce) {
+  const Status read = InvalidArgumentError("x.ply: byte 4927: truncated");
+  EXPECT_EQ(read.WithContext("x.ply").message(), "x.ply: byte 4927: truncated");
+  EXPECT_EQ(InvalidArgumentError("x.ply:9: bad").WithContext("x.ply").message(), "x.ply:9: bad");
+  EXPECT_EQ(read.WithContext("y.ply").message(), "y.ply: x.ply: byte 4927: truncated");
+  EXPECT_EQ(read.WithContext("x.pl").message(), "x.pl: x.ply: byte 4927: truncated");
+  EXPECT_EQ(read.WithContext("x.ply").code(), StatusCode::kInvalidArgument);
+  EXPECT_TRUE(Status::Ok().WithContext("x.ply").ok());
+}
+
 }  // namespace
 }  // namespace pcm
