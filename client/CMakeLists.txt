@@ -9,8 +9,8 @@ target_include_directories(pcm_remote PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(pcm_remote PUBLIC pcm_wire pcm_server)
 
 # What both executables share.
-add_library(pcm_client_core STATIC engine_flags.cc output_flags.cc progress_bar.cc refine_summary.cc
-            summary.cc)
+add_library(pcm_client_core STATIC engine_flags.cc flag_checks.cc output_flags.cc progress_bar.cc
+            refine_summary.cc space_check.cc stop_signals.cc summary.cc)
 target_include_directories(pcm_client_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(pcm_client_core PUBLIC pcm_pipeline pcm_sampling pcm_io pcm_compare_summary
                       pcm_text pcm_render_options CLI11::CLI11 nlohmann_json::nlohmann_json

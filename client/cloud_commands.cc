@@ -1,6 +1,9 @@
 #include "client/cloud_commands.h"
 
+#include <atomic>
+#include <filesystem>
 #include <iostream>
+#include <optional>
 #include <vector>
 
 #include <fmt/format.h>
@@ -8,10 +11,12 @@
 #include <tbb/task_arena.h>
 
 #include "client/engine_flags.h"
+#include "client/flag_checks.h"
 #include "client/local_job.h"
 #include "client/output_flags.h"
 #include "client/progress_bar.h"
 #include "client/refine_summary.h"
+#include "client/space_check.h"
 #include "core/compare/compare_summary.h"
 #ifdef PCM_NETWORK
 #include "client/remote_commands.h"
@@ -28,9 +33,9 @@ namespace pcm::client {
 
 struct CloudCommands::RefineArgs {
   std::string input, output;
-  double factor = 0;
+  std::optional<double> factor;  // --factor, --target-points, --rate: one of them
   uint64_t target_points = 0;
-  double rate = 0;
+  std::optional<double> rate;
   RefineOptions options;
   int threads = 0;
   bool json = false;
@@ -69,21 +74,47 @@ Result<CompareMode> ParseMode(const std::string& mode) {
   return InvalidArgumentError("--mode '" + mode + "': expected one of auto, compact, refined");
 }
 
-int RunRefine(auto& a) {
+// What the disks must hold for a refine job of `target` points into `output`: the output (binary
+// PLY; a .pcmz output's size is not known ahead) and, when the job goes round by round in tiles,
+// its last round's files under the work dir, which are copied to the output.
+Status CheckRefineSpace(const std::string& output, bool pcmz, uint64_t target,
+                        const EngineOptions& engine, int threads) {
+  const std::filesystem::path path(output);
+  const bool tiled = target > RefinePlanFor(engine, target, threads).in_memory_points;
+  return CheckFreeSpace(
+      {{path.has_parent_path() ? path.parent_path() : ".", pcmz ? 0 : target * kPlyTaggedPointBytes,
+        fmt::format("{}: the output of {} points", output, target)},
+       {WorkDirParent(engine), tiled ? target * kPlyTaggedPointBytes : 0,
+        fmt::format("{}: the last round's files", WorkDirParent(engine).string())}});
+}
+
+int RunRefine(auto& a, const std::atomic<bool>* cancelled) {
   RefineOptions options = a.options;
-  if (a.factor > 0) options.factor = a.factor;
+  options.factor = a.factor;
   if (a.target_points > 0) options.target_points = a.target_points;
-  if (a.rate > 0) options.rate = a.rate;
+  options.rate = a.rate;
+  if (!options.factor && !options.target_points && !options.rate) {
+    return UsageFailure(
+        InvalidArgumentError("give the output size: one of --factor, --target-points and --rate"));
+  }
 #ifdef PCM_NETWORK
   if (!a.remote.server.empty()) {
-    if (Status s = CheckNoEngineFlagsWithServer(a.engine); !s.ok()) return Fail(s);
+    if (Status s = CheckNoEngineFlagsWithServer(a.engine); !s.ok()) return UsageFailure(s);
     return RunRemoteRefine(a.input, a.output, a.output_flags, options, a.threads, a.json, a.remote);
   }
 #endif
   const EngineOptions engine = PrepareLocalEngine(a.engine);
   return RunLocalJob(
-      "refine", a.input, a.output, a.output_flags, ReadOptions{}, a.json, a.threads,
-      [&](PointSource& source, const SinkFactory& sink, const JobContext& context) {
+      "refine", a.input, a.output, a.output_flags, ReadOptions{}, a.json, a.threads, cancelled,
+      [&](PointSource& source, const SinkFactory& sink,
+          const JobContext& context) -> Result<RefineJobSummary> {
+        // A target beyond what the job can hold is refused before any work.
+        PCM_ASSIGN_OR_RETURN(const std::optional<uint64_t> target,
+                             PlannedRefineTarget(options, source.info()));
+        if (target) {
+          PCM_RETURN_IF_ERROR(CheckRefineSpace(a.output, *WritesPcmz(a.output, a.output_flags),
+                                               *target, engine, a.threads));
+        }
         return RunRefineJob(source, sink, options, context, engine);
       },
       RefineJson, RefineText);
@@ -91,7 +122,7 @@ int RunRefine(auto& a) {
 
 int RunCompare(const auto& a) {
   auto mode = ParseMode(a.mode);
-  if (!mode.ok()) return Fail(mode.status());
+  if (!mode.ok()) return UsageFailure(mode.status());
 #ifdef PCM_NETWORK
   if (!a.remote.server.empty()) {
     return RunRemoteCompare(a.original, a.test, a.mesh, *mode, a.json, a.remote);
@@ -121,7 +152,7 @@ int RunRender(const auto& a) {
   std::vector<std::string> inputs = a.side_by_side;
   if (inputs.empty()) inputs.assign(a.files.begin(), a.files.end() - 1);
   if (inputs.empty() || (!a.side_by_side.empty() && a.files.size() != 1)) {
-    return Fail(InvalidArgumentError(
+    return UsageFailure(InvalidArgumentError(
         "give the clouds and then the PNG (pcm render IN [IN ...] OUT.png), or the PNG and "
         "--side-by-side A B C"));
   }
@@ -174,11 +205,20 @@ CloudCommands::CloudCommands(CLI::App& app)
                    "Compact cloud with normals (as pcm simplify writes: PLY or .pcmz)")
       ->required();
   refine_->add_option("output", r.output, "Dense cloud to write (binary PLY, or .pcmz)")
-      ->required();
-  auto* factor = refine_->add_option("--factor", r.factor, "Output = factor × input points");
-  auto* target = refine_->add_option("--target-points", r.target_points, "Number of output points");
-  auto* rate = refine_->add_option("--rate", r.rate,
-                                   "Output = rate × the original count the compact file records");
+      ->required()
+      ->check(NonEmptyPath());
+  auto* factor =
+      refine_
+          ->add_option_function<double>(
+              "--factor", [&r](double f) { r.factor = f; }, "Output = factor × input points")
+          ->check(AtLeast(1, false, "refinement only adds points"));
+  auto* target =
+      AddCountOption(*refine_, "--target-points", r.target_points, "Number of output points");
+  auto* rate = refine_
+                   ->add_option_function<double>(
+                       "--rate", [&r](double f) { r.rate = f; },
+                       "Output = rate × the original count the compact file records")
+                   ->check(AtLeast(0, true, "it is output points / original points"));
   factor->excludes(target)->excludes(rate);
   target->excludes(rate);
   refine_
@@ -216,7 +256,8 @@ CloudCommands::CloudCommands(CLI::App& app)
       "render", "Draw clouds to a PNG; several inputs are drawn side by side, with captions");
   render_->add_option("files", v.files, "IN [IN ...] OUT.png, or OUT.png with --side-by-side")
       ->required()
-      ->expected(1, -1);
+      ->expected(1, -1)
+      ->check(NonEmptyPath());
   render_
       ->add_option("--side-by-side", v.side_by_side,
                    "Clouds to draw side by side, one panel each (then FILES is the PNG)")
@@ -234,8 +275,16 @@ bool CloudCommands::selected() const {
   return refine_->parsed() || compare_->parsed() || render_->parsed();
 }
 
-int CloudCommands::Run() {
-  if (refine_->parsed()) return RunRefine(*refine_args_);
+bool CloudCommands::StopsWhenCancelled() const {
+#ifdef PCM_NETWORK
+  return refine_->parsed() && refine_args_->remote.server.empty();
+#else
+  return refine_->parsed();
+#endif
+}
+
+int CloudCommands::Run(const std::atomic<bool>* cancelled) {
+  if (refine_->parsed()) return RunRefine(*refine_args_, cancelled);
   if (compare_->parsed()) return RunCompare(*compare_args_);
   if (render_->parsed()) return RunRender(*render_args_);
   return 1;

@@ -1,6 +1,7 @@
 // `pcm refine`, `pcm compare` and `pcm render`: each registers its flags and runs over core/.
 #pragma once
 
+#include <atomic>
 #include <memory>
 #include <string>
 
@@ -17,7 +18,9 @@ class CloudCommands {
   explicit CloudCommands(CLI::App& app);
   // Whether one of these subcommands was chosen, and running it (the process exit code).
   bool selected() const;
-  int Run();
+  // Whether the chosen one stops when cancelled (refine run in process).
+  bool StopsWhenCancelled() const;
+  int Run(const std::atomic<bool>* cancelled);
 
  private:
   struct RefineArgs;

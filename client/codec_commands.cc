@@ -9,6 +9,7 @@
 #include <spdlog/spdlog.h>
 #include <nlohmann/json.hpp>
 
+#include "client/flag_checks.h"
 #include "client/local_job.h"
 #include "client/output_flags.h"
 #include "core/codec/morton.h"
@@ -69,7 +70,13 @@ std::string Planes(Attributes planes) {
   return text;
 }
 
-int RunEncode(const auto& a) {
+// CANCELLED once `cancelled` (may be null) is set.
+Status StopIfCancelled(const std::atomic<bool>* cancelled, const char* where) {
+  if (cancelled == nullptr || !cancelled->load()) return Status::Ok();
+  return CancelledError(where);
+}
+
+int RunEncode(const auto& a, const std::atomic<bool>* cancelled) {
   const Clock::time_point start = Clock::now();
   if (Status writable = CheckOutputPath(a.output); !writable.ok()) return Fail(writable);
   auto source = OpenPointFile(a.input, ReadOptions{.read_normals = !a.no_normals});
@@ -82,6 +89,9 @@ int RunEncode(const auto& a) {
   const PointBatch sorted = InSpaceOrder(*cloud);
   cloud->Release();
   const double seconds_sort = SecondsSince(sort_start);
+  if (Status s = StopIfCancelled(cancelled, "encode cancelled before coding"); !s.ok()) {
+    return Fail(s);
+  }
   Attributes planes = sorted.attributes();
   if (a.no_tags) planes.features = false;
   const CloudInfo& info = (*source)->info();
@@ -122,7 +132,7 @@ int RunEncode(const auto& a) {
   return 0;
 }
 
-int RunDecode(const auto& a) {
+int RunDecode(const auto& a, const std::atomic<bool>* cancelled) {
   const Clock::time_point start = Clock::now();
   if (Status writable = CheckOutputPath(a.output); !writable.ok()) return Fail(writable);
   auto source = OpenPcmzFile(a.input);
@@ -132,6 +142,7 @@ int RunDecode(const auto& a) {
   if (!sink.ok()) return Fail(sink.status());
   uint64_t points = 0;
   for (;;) {
+    if (Status s = StopIfCancelled(cancelled, "decode cancelled"); !s.ok()) return Fail(s);
     auto block = (*source)->Next();
     if (!block.ok()) return Fail(block.status());
     if (block->empty()) break;
@@ -165,7 +176,7 @@ CodecCommands::CodecCommands(CLI::App& app)
   EncodeArgs& e = *encode_args_;
   encode_ = app.add_subcommand("encode", "Code any cloud as .pcmz, pcm's bitstream");
   encode_->add_option("input", e.input, "Cloud: PLY, XYZ, OFF or .pcmz")->required();
-  encode_->add_option("output", e.output, ".pcmz file to write")->required();
+  encode_->add_option("output", e.output, ".pcmz file to write")->required()->check(NonEmptyPath());
   encode_->add_option("--precision", e.flags.precision,
                       "Grid step positions are kept on, in the cloud's units (default: 1/10 of "
                       "the median point spacing)");
@@ -181,15 +192,15 @@ CodecCommands::CodecCommands(CLI::App& app)
   DecodeArgs& d = *decode_args_;
   decode_ = app.add_subcommand("decode", "Decode a .pcmz file to binary PLY");
   decode_->add_option("input", d.input, ".pcmz file")->required();
-  decode_->add_option("output", d.output, "PLY file to write")->required();
+  decode_->add_option("output", d.output, "PLY file to write")->required()->check(NonEmptyPath());
   decode_->add_flag("--json", d.json, "Print the summary as JSON on stdout");
 }
 
 bool CodecCommands::selected() const { return encode_->parsed() || decode_->parsed(); }
 
-int CodecCommands::Run() {
-  if (encode_->parsed()) return RunEncode(*encode_args_);
-  if (decode_->parsed()) return RunDecode(*decode_args_);
+int CodecCommands::Run(const std::atomic<bool>* cancelled) {
+  if (encode_->parsed()) return RunEncode(*encode_args_, cancelled);
+  if (decode_->parsed()) return RunDecode(*decode_args_, cancelled);
   return 1;
 }
 

@@ -1,6 +1,7 @@
 // `pcm encode` and `pcm decode`: any cloud to .pcmz (pcm's bitstream) and back to PLY.
 #pragma once
 
+#include <atomic>
 #include <memory>
 
 #include <CLI/CLI.hpp>
@@ -11,7 +12,8 @@ class CodecCommands {
  public:
   explicit CodecCommands(CLI::App& app);
   bool selected() const;
-  int Run();
+  // Both stop when `cancelled` (may be null) is set, removing their temporary output.
+  int Run(const std::atomic<bool>* cancelled);
 
  private:
   struct EncodeArgs;

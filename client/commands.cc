@@ -1,6 +1,8 @@
 #include "client/commands.h"
 
+#include <atomic>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <memory>
 #include <string>
@@ -11,9 +13,11 @@
 #include "client/cloud_commands.h"
 #include "client/codec_commands.h"
 #include "client/engine_flags.h"
+#include "client/flag_checks.h"
 #include "client/local_job.h"
 #include "client/output_flags.h"
 #include "client/progress_bar.h"
+#include "client/space_check.h"
 #ifdef PCM_NETWORK
 #include "client/remote_commands.h"
 #endif
@@ -63,11 +67,14 @@ int Fail(const Status& status) {
 
 void AddSimplifyFlags(CLI::App& cmd, auto& a) {
   cmd.add_option("input", a.input, "Dense cloud: PLY, XYZ or OFF")->required();
-  cmd.add_option("output", a.output, "Compact cloud to write (binary PLY, or .pcmz)")->required();
+  cmd.add_option("output", a.output, "Compact cloud to write (binary PLY, or .pcmz)")
+      ->required()
+      ->check(NonEmptyPath());
   auto* rate =
       cmd.add_option("--rate", a.options.rate, "Compaction rate in (0, 1]: output / input points")
           ->capture_default_str();
-  cmd.add_option("--target-points", a.target_points, "Number of output points (instead of --rate)")
+  AddCountOption(cmd, "--target-points", a.target_points,
+                 "Number of output points (instead of --rate)")
       ->excludes(rate);
   cmd.add_option("--seed", a.options.seed, "Seed of every random choice")->capture_default_str();
   cmd.add_option("--leaf-capacity", a.options.octree.leaf_capacity,
@@ -112,8 +119,10 @@ Commands::Commands(CLI::App& app)
 
   sample_ = app.add_subcommand("sample", "Sample a triangle mesh's surface uniformly by area");
   sample_->add_option("mesh", sample_args_->mesh, "Mesh: OFF or PLY with faces")->required();
-  sample_->add_option("output", sample_args_->output, "Cloud to write (binary PLY)")->required();
-  sample_->add_option("--points", sample_args_->points, "Number of points")->required();
+  sample_->add_option("output", sample_args_->output, "Cloud to write (binary PLY)")
+      ->required()
+      ->check(NonEmptyPath());
+  AddCountOption(*sample_, "--points", sample_args_->points, "Number of points")->required();
   sample_->add_option("--seed", sample_args_->seed, "Seed")->capture_default_str();
 
   info_ = app.add_subcommand("info", "Format, point count, attributes and bounding box of a cloud");
@@ -133,12 +142,12 @@ Commands::Commands(CLI::App& app)
 
 namespace {
 
-int RunSimplify(auto& a) {
+int RunSimplify(auto& a, const std::atomic<bool>* cancelled) {
   if (a.target_points > 0) a.options.target_points = a.target_points;
   a.options.classify.use_plane_fit = !a.no_plane_fit;
 #ifdef PCM_NETWORK
   if (!a.remote.server.empty()) {
-    if (Status s = CheckNoEngineFlagsWithServer(a.engine); !s.ok()) return Fail(s);
+    if (Status s = CheckNoEngineFlagsWithServer(a.engine); !s.ok()) return UsageFailure(s);
     return RunRemoteSimplify(a.input, a.output, a.output_flags, a.options, a.threads, a.json,
                              a.remote);
   }
@@ -147,7 +156,7 @@ int RunSimplify(auto& a) {
   SimplifyStats stats;  // the job's, for the report
   const int code = RunLocalJob(
       "simplify", a.input, a.output, a.output_flags, ReadOptions{.read_normals = false}, a.json,
-      a.threads,
+      a.threads, cancelled,
       [&](PointSource& source, const SinkFactory& sink, const JobContext& context) {
         auto summary = RunSimplifyJob(source, sink, a.options, context, engine);
         if (summary.ok()) stats = summary->stats;
@@ -176,7 +185,15 @@ int RunSimplify(auto& a) {
   return 0;
 }
 
-int RunSample(const auto& a) {
+int RunSample(const auto& a, const std::atomic<bool>* cancelled) {
+  if (Status writable = CheckOutputPath(a.output); !writable.ok()) return Fail(writable);
+  const std::filesystem::path output(a.output);
+  if (Status room = CheckFreeSpace(
+          {{output.has_parent_path() ? output.parent_path() : ".", a.points * kPlyPointBytes,
+            fmt::format("{}: {} points", a.output, a.points)}});
+      !room.ok()) {
+    return Fail(room);
+  }
   auto mesh = ReadMesh(a.mesh);
   if (!mesh.ok()) return Fail(mesh.status());
   auto source = OpenSurfaceSampler(*mesh, a.points, a.seed);
@@ -188,6 +205,9 @@ int RunSample(const auto& a) {
   ProgressBar bar(true);
   uint64_t done = 0;
   while (true) {
+    if (cancelled != nullptr && cancelled->load()) {
+      return Fail(CancelledError("sample cancelled after " + std::to_string(done) + " points"));
+    }
     auto chunk = (*source)->Next();
     if (!chunk.ok()) return Fail(chunk.status());
     if (chunk->empty()) break;
@@ -283,12 +303,24 @@ int RunInfo(const auto& a) {
 
 }  // namespace
 
-int Commands::RunSelected() {
-  if (simplify_->parsed()) return RunSimplify(*simplify_args_);
-  if (sample_->parsed()) return RunSample(*sample_args_);
+bool Commands::StopsWhenCancelled() const {
+  if (simplify_->parsed()) {
+#ifdef PCM_NETWORK
+    return simplify_args_->remote.server.empty();
+#else
+    return true;
+#endif
+  }
+  if (cloud_commands_->selected()) return cloud_commands_->StopsWhenCancelled();
+  return sample_->parsed() || codec_commands_->selected();
+}
+
+int Commands::RunSelected(const std::atomic<bool>* cancelled) {
+  if (simplify_->parsed()) return RunSimplify(*simplify_args_, cancelled);
+  if (sample_->parsed()) return RunSample(*sample_args_, cancelled);
   if (info_->parsed()) return RunInfo(*info_args_);
-  if (cloud_commands_->selected()) return cloud_commands_->Run();
-  if (codec_commands_->selected()) return codec_commands_->Run();
+  if (cloud_commands_->selected()) return cloud_commands_->Run(cancelled);
+  if (codec_commands_->selected()) return codec_commands_->Run(cancelled);
 #ifdef PCM_NETWORK
   if (service_commands_->selected()) return service_commands_->Run();
 #endif

@@ -4,6 +4,7 @@
 
 #include <unistd.h>
 
+#include <atomic>
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
@@ -14,6 +15,7 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include "client/flag_checks.h"
 #include "client/output_flags.h"
 #include "client/progress_bar.h"
 #include "core/base/status.h"
@@ -25,6 +27,7 @@ namespace pcm::client {
 // Whether `output` can be written, checked before a job starts rather than found when its result
 // is ready: its directory must exist and be writable, and it must not be a directory itself.
 inline Status CheckOutputPath(const std::string& output) {
+  if (output.empty()) return InvalidArgumentError("the output path is empty: give a file name");
   const std::filesystem::path path(output);
   const std::filesystem::path dir = path.has_parent_path() ? path.parent_path() : ".";
   std::error_code error;
@@ -38,19 +41,19 @@ inline Status CheckOutputPath(const std::string& output) {
     return PermissionDeniedError(output + ": cannot write in " + dir.string() + ": " +
                                  std::strerror(errno));
   }
-  return CheckOutputFile(output);  // not a device, FIFO, socket or link to one (core/io)
+  return Status::Ok();
 }
 
 // Runs `run(source, sink factory, context)` on `input` into `output` as `output_flags` say, then
-// prints its summary with `json_of` or `text_of` and warns when the target was not reached.
-// Returns the exit code.
+// prints its summary with `json_of` or `text_of` and warns when the target was not reached. The
+// job stops when `cancelled` (may be null) is set. Returns the exit code (kUsageExitCode for
+// output flags that do not go together).
 template <typename Run, typename JsonOf, typename TextOf>
 int RunLocalJob(const char* command, const std::string& input, const std::string& output,
-                const OutputFlags& output_flags, ReadOptions read, bool json, int threads, Run run,
-                JsonOf json_of, TextOf text_of) {
+                const OutputFlags& output_flags, ReadOptions read, bool json, int threads,
+                const std::atomic<bool>* cancelled, Run run, JsonOf json_of, TextOf text_of) {
   if (const Result<bool> pcmz = WritesPcmz(output, output_flags); !pcmz.ok()) {
-    spdlog::error("{}", pcmz.status().ToString());
-    return 1;
+    return UsageFailure(pcmz.status());
   }
   auto source = OpenPointFile(input, read);
   if (!source.ok()) {
@@ -64,6 +67,7 @@ int RunLocalJob(const char* command, const std::string& input, const std::string
   ProgressBar bar(!json);
   JobContext context;
   context.threads = threads;
+  context.cancelled = cancelled;
   context.on_progress = [&](const Progress& p) { bar.Update(p); };
   auto summary = run(**source, SinkTo(output, output_flags), context);
   if (!summary.ok()) {

@@ -1,10 +1,15 @@
 // pcm (and pcm-net, built with PCM_NETWORK: the same CLI with the gRPC server and client).
 #include <malloc.h>
+
+#include <cstring>
+
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 #include <CLI/CLI.hpp>
 
 #include "client/commands.h"
+#include "client/flag_checks.h"
+#include "client/stop_signals.h"
 #ifndef PCM_NETWORK
 #include "client/launcher.h"
 #endif
@@ -32,6 +37,21 @@ int main(int argc, char** argv) {
 #endif
   CLI::App app{"pcm: makes huge point clouds small, keeping their edges and corners"};
   pcm::client::Commands commands(app);
-  CLI11_PARSE(app, argc, argv);
-  return commands.RunSelected();
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    // app.exit prints the message (or the help, which exits 0); CLI11's own codes (104 to 109)
+    // become the one documented code of a usage error.
+    return app.exit(e) == 0 ? 0 : pcm::client::kUsageExitCode;
+  }
+  if (!commands.StopsWhenCancelled()) return commands.RunSelected();
+  // Before the job starts any thread: SIGINT, SIGTERM and SIGHUP stop it, its files removed.
+  const pcm::client::StopSignals signals;
+  const int code = commands.RunSelected(signals.cancelled());
+  if (signals.received() != 0 && code != 0) {
+    spdlog::error("stopped by SIG{}; nothing was written and the job's files are removed",
+                  sigabbrev_np(signals.received()));
+    return signals.ExitCode();
+  }
+  return code;
 }

@@ -6,6 +6,7 @@
 #include <spdlog/spdlog.h>
 
 #include "client/engine_flags.h"
+#include "client/flag_checks.h"
 #include "client/local_job.h"
 #include "client/progress_bar.h"
 #include "client/refine_summary.h"
@@ -106,7 +107,7 @@ int RunRemoteJob(const char* command, const std::string& input, const std::strin
   auto remote = ToRemoteOptions(flags);
   if (!remote.ok()) return Fail(remote.status());
   const Result<bool> pcmz = WritesPcmz(output, output_flags);
-  if (!pcmz.ok()) return Fail(pcmz.status());
+  if (!pcmz.ok()) return UsageFailure(pcmz.status());
   auto source = OpenPointFile(input, read);
   if (!source.ok()) return Fail(source.status());
   const Result<RemoteInput> sent = InputFor(input, **source, flags);

@@ -1,12 +1,23 @@
 // The `pcm` executable as a user runs it: exit codes, summaries, files.
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
+#include <iostream>
 #include <string>
+#include <thread>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "core/base/point_limits.h"
 #include "core/io/point_file.h"
 #include "tests/support/test_support.h"
 
@@ -18,16 +29,81 @@ struct CommandRun {
   std::string out;  // stdout and stderr
 };
 
-CommandRun Pcm(const std::string& args) {
+// `command` run by the shell, with its stderr in its stdout.
+CommandRun Shell(const std::string& command) {
   CommandRun run;
-  const std::string command = std::string(PCM_BINARY) + " " + args + " 2>&1";
-  FILE* pipe = popen(command.c_str(), "r");
+  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
   char buffer[4096];
   size_t n;
   while ((n = fread(buffer, 1, sizeof buffer, pipe)) > 0) run.out.append(buffer, n);
   const int status = pclose(pipe);
   run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return run;
+}
+
+CommandRun Pcm(const std::string& args) { return Shell(std::string(PCM_BINARY) + " " + args); }
+
+// `pcm ARGS`, killed after `seconds` if it has not ended by then (a run-away job then fails the
+// test quickly instead of filling the disk): its exit code is 137 then.
+CommandRun PcmWithin(int seconds, const std::string& args) {
+  std::string command = "timeout -s KILL ";
+  command += std::to_string(seconds);
+  command += " ";
+  command += PCM_BINARY;
+  return Shell(command + " " + args);
+}
+
+// `pcm ARGS...` started as a child, its stdout and stderr in `log`.
+pid_t StartPcm(const std::vector<std::string>& args, const std::string& log) {
+  std::vector<std::string> all = {PCM_BINARY};
+  all.insert(all.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (std::string& a : all) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  const int out = open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  const pid_t pid = fork();
+  if (pid == 0) {
+    dup2(out, STDOUT_FILENO);
+    dup2(out, STDERR_FILENO);
+    // As a terminal would start it, whatever this test inherited (a background job's SIGINT is
+    // ignored, and pcm keeps an inherited SIG_IGN).
+    sigset_t none;
+    sigemptyset(&none);
+    sigprocmask(SIG_SETMASK, &none, nullptr);
+    for (const int s : {SIGINT, SIGTERM, SIGHUP}) signal(s, SIG_DFL);
+    execv(argv[0], argv.data());
+    _exit(127);
+  }
+  close(out);
+  return pid;
+}
+
+// The exit code of child `pid`, or -N when signal N killed it.
+int WaitFor(pid_t pid) {
+  int status = 0;
+  waitpid(pid, &status, 0);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -WTERMSIG(status);
+}
+
+// Polls `condition` every 2 ms for up to `seconds`: whether it came true.
+bool WaitUntil(const std::function<bool()>& condition, double seconds) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  while (std::chrono::steady_clock::now() < deadline) {
+    if (condition()) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  return false;
+}
+
+// The names in `dir` that contain `part`.
+std::vector<std::string> NamesWith(const std::filesystem::path& dir, const std::string& part) {
+  std::vector<std::string> names;
+  std::error_code ignored;
+  for (const auto& entry : std::filesystem::directory_iterator(dir, ignored)) {
+    const std::string name = entry.path().filename().string();
+    if (name.find(part) != std::string::npos) names.push_back(name);
+  }
+  return names;
 }
 
 TEST(CliTest, SampleSimplifyInfoOnTheBunny) {
@@ -102,7 +178,7 @@ TEST(CliTest, PcmzThroughEveryCommand) {
     EXPECT_FALSE(std::filesystem::exists(dir.File("cut.ply"))) << command;
   }
   CommandRun wrong = Pcm("simplify " + dense + " " + dir.File("x.ply") + " --precision 0.001");
-  EXPECT_EQ(wrong.exit_code, 1);
+  EXPECT_EQ(wrong.exit_code, 2);
   EXPECT_NE(wrong.out.find("--precision applies to .pcmz output only"), std::string::npos)
       << wrong.out;
 }
@@ -122,7 +198,7 @@ TEST(CliTest, ErrorsNameTheProblemAndExitNonZero) {
 
   CommandRun usage =
       Pcm("simplify " + bad + " " + dir.File("out.ply") + " --rate 0.1 --target-points 5");
-  EXPECT_NE(usage.exit_code, 0);
+  EXPECT_EQ(usage.exit_code, 2);
   CommandRun rate = Pcm("simplify " + bad + " " + dir.File("out.ply") + " --rate 2");
   EXPECT_EQ(rate.exit_code, 1);
   EXPECT_NE(rate.out.find("rate 2"), std::string::npos) << rate.out;
@@ -201,7 +277,7 @@ TEST(CliTest, RefineCompareRenderRoundTrip) {
   ASSERT_EQ(panels.exit_code, 0) << panels.out;
   EXPECT_NE(panels.out.find("200x80"), std::string::npos) << panels.out;
   CommandRun alone = Pcm("render " + dir.File("none.png"));
-  EXPECT_EQ(alone.exit_code, 1) << alone.out;
+  EXPECT_EQ(alone.exit_code, 2) << alone.out;
 }
 
 TEST(CliTest, RefineAndCompareRefuseWhatTheyCannotDo) {
@@ -228,6 +304,179 @@ TEST(CliTest, RefineAndCompareRefuseWhatTheyCannotDo) {
   CommandRun apart = Pcm("compare " + with_normals + " " + far);
   EXPECT_EQ(apart.exit_code, 1);
   EXPECT_NE(apart.out.find("INVALID_ARGUMENT"), std::string::npos) << apart.out;
+}
+
+// A compact fandisk of 2,000 points (20,000 sampled, simplified at 10 %) in `dir`.
+std::string CompactFandisk(const testing::ScratchDir& dir) {
+  const std::string dense = dir.File("fandisk.ply"), compact = dir.File("fandisk-10.ply");
+  EXPECT_EQ(
+      Pcm("sample " + testing::DataPath("fandisk.off") + " " + dense + " --points 20000").exit_code,
+      0);
+  EXPECT_EQ(Pcm("simplify " + dense + " " + compact + " --rate 0.1").exit_code, 0);
+  return compact;
+}
+
+// Every command line that cannot run exits 2, before any work: flags that do not parse, are out
+// of range or do not go together, missing or unknown arguments, an empty output path.
+TEST(CliTest, UsageErrorsExitTwoBeforeAnyWork) {
+  testing::ScratchDir dir;
+  const std::string kitten = testing::DataPath("kitten.xyz"), out = dir.File("out.ply");
+  struct Case {
+    std::string args, says;
+  };
+  for (const Case& c : std::vector<Case>{
+           {"simplify " + kitten, "output is required"},
+           {"simplify " + kitten + " " + out + " --no-such-flag", "--no-such-flag"},
+           {"simplify " + kitten + " " + out + " --rate 0.1 --target-points 5", "excludes"},
+           {"simplify " + kitten + " " + out + " --leaf-capacity many", "--leaf-capacity"},
+           {"simplify " + kitten + " '' --rate 0.5", "the path is empty"},
+           {"refine " + kitten + " '' --factor 2", "the path is empty"},
+           {"encode " + kitten + " ''", "the path is empty"},
+           {"sample " + testing::DataPath("fandisk.off") + " '' --points 10", "the path is empty"},
+           {"refine " + kitten + " " + out + " --factor 0",
+            "--factor: 0 must be at least 1: refinement only adds points"},
+           {"refine " + kitten + " " + out + " --rate -1", "--rate: -1 must be positive"},
+           {"refine " + kitten + " " + out, "one of --factor, --target-points and --rate"},
+           {"compare " + kitten + " " + kitten + " --mode sideways", "--mode 'sideways'"},
+           {"render " + dir.File("alone.png"), "give the clouds and then the PNG"},
+           {"simplify " + kitten + " " + out + " --precision 0.01", "--precision applies"},
+           {"nonsense", ""}}) {
+    CommandRun run = PcmWithin(10, c.args);
+    EXPECT_EQ(run.exit_code, 2) << c.args << "\n" << run.out;
+    EXPECT_NE(run.out.find(c.says), std::string::npos) << c.args << "\n" << run.out;
+    EXPECT_TRUE(NamesWith(dir.path(), "").empty()) << c.args << ": something was written";
+  }
+  EXPECT_EQ(Pcm("--help").exit_code, 0);
+  EXPECT_EQ(Pcm("refine --help").exit_code, 0);
+}
+
+// Counts that would wrap (-5 is 2^64 - 5 to CLI11) or run away are refused, naming the flag,
+// instead of writing until the disk is full.
+TEST(CliTest, CountsThatWrapOrRunAwayAreRefusedNamingTheFlag) {
+  testing::ScratchDir dir;
+  const std::string fandisk = testing::DataPath("fandisk.off"), out = dir.File("out.ply");
+  const std::string kitten = testing::DataPath("kitten.xyz");
+  for (const char* count :
+       {"-5", "18446744073709551616", "1000000000000", "1e6", "0", "4000000001", "12abc"}) {
+    for (const std::string& args :
+         {"sample " + fandisk + " " + out + " --points " + count,
+          "refine " + kitten + " " + out + " --target-points " + count,
+          "simplify " + kitten + " " + out + " --target-points " + count}) {
+      CommandRun run = PcmWithin(3, args);
+      EXPECT_EQ(run.exit_code, 2) << args << "\n" << run.out;
+      const std::string flag = args.substr(args.rfind(" --") + 1);
+      EXPECT_NE(run.out.find(flag.substr(0, flag.find(' ')) + ": '" + std::string(count) +
+                             "' is not a count from 1 to 4000000000"),
+                std::string::npos)
+          << args << "\n"
+          << run.out;
+    }
+  }
+  EXPECT_TRUE(NamesWith(dir.path(), "").empty()) << "something was written";
+}
+
+// A target beyond what the job could ever hold is refused before work starts: above the most a
+// cloud holds, as --factor × input, --rate × the original count the header records, or more
+// than the output's file system has free.
+TEST(CliTest, TargetsBeyondWhatAJobCanHoldAreRefusedBeforeWork) {
+  testing::ScratchDir dir;
+  const std::string compact = CompactFandisk(dir), out = dir.File("dense.ply");
+  CommandRun factor = PcmWithin(3, "refine " + compact + " " + out + " --factor 1e12");
+  EXPECT_EQ(factor.exit_code, 1) << factor.out;
+  EXPECT_NE(factor.out.find("factor 1e+12 × 2000 input points asks for 2e+15 points, above the "
+                            "most a cloud may hold (4000000000)"),
+            std::string::npos)
+      << factor.out;
+  CommandRun huge = PcmWithin(3, "refine " + compact + " " + out + " --factor 1e300");
+  EXPECT_EQ(huge.exit_code, 1) << huge.out;
+  EXPECT_NE(huge.out.find("factor 1e+300"), std::string::npos) << huge.out;
+
+  // A compact file whose header says it came from 10^12 points.
+  std::string bytes = testing::ReadFileBytes(compact);
+  const std::string recorded = "original_points 20000";
+  ASSERT_NE(bytes.find(recorded), std::string::npos);
+  bytes.replace(bytes.find(recorded), recorded.size(), "original_points 1000000000000");
+  const std::string claims = dir.File("claims.ply");
+  testing::WriteFile(claims, bytes);
+  CommandRun rate = PcmWithin(3, "refine " + claims + " " + out + " --rate 1");
+  EXPECT_EQ(rate.exit_code, 1) << rate.out;
+  EXPECT_NE(rate.out.find("rate 1 × 1000000000000 original points asks for 1e+12 points"),
+            std::string::npos)
+      << rate.out;
+
+  // More than the disk holds: 25 B a refined point in the output, and as much again in the last
+  // round's files when the work dir is on the same file system.
+  const uint64_t free_bytes = std::filesystem::space(dir.path()).available;
+  if (free_bytes / 50 < kMaxCloudPoints) {
+    CommandRun full =
+        PcmWithin(3, "refine " + compact + " " + out + " --target-points " +
+                         std::to_string(kMaxCloudPoints) + " --work-dir " + dir.path().string());
+    EXPECT_EQ(full.exit_code, 1) << full.out;
+    EXPECT_NE(full.out.find("RESOURCE_EXHAUSTED"), std::string::npos) << full.out;
+    EXPECT_NE(full.out.find("the output of 4000000000 points"), std::string::npos) << full.out;
+    EXPECT_NE(full.out.find("free on its file system"), std::string::npos) << full.out;
+  } else {
+    std::cout << "(the disk-space refusal of refine is not tried: " << free_bytes
+              << " bytes free)\n";
+  }
+  if (free_bytes / 24 < kMaxCloudPoints - 1'000'000) {
+    const uint64_t points = free_bytes / 24 + 1'000'000;
+    CommandRun full = PcmWithin(3, "sample " + testing::DataPath("fandisk.off") + " " + out +
+                                       " --points " + std::to_string(points));
+    EXPECT_EQ(full.exit_code, 1) << full.out;
+    EXPECT_NE(full.out.find(out + ": " + std::to_string(points) + " points: at least"),
+              std::string::npos)
+        << full.out;
+  } else {
+    std::cout << "(the disk-space refusal of sample is not tried: " << free_bytes
+              << " bytes free)\n";
+  }
+  EXPECT_TRUE(NamesWith(dir.path(), "dense").empty()) << "something was written";
+}
+
+// SIGINT, SIGTERM and SIGHUP stop a job: its temporary output goes, and pcm exits 128 + the
+// signal.
+TEST(CliTest, ASignalStopsTheJobRemovesItsOutputAndExitsWithItsCode) {
+  testing::ScratchDir dir;
+  for (const int signal : {SIGINT, SIGTERM, SIGHUP}) {
+    // 50 M points: about 10 s of writing, stopped as soon as the output is begun.
+    const pid_t pid = StartPcm(
+        {"sample", testing::DataPath("fandisk.off"), dir.File("big.ply"), "--points", "50000000"},
+        dir.File("log"));
+    EXPECT_TRUE(WaitUntil([&] { return !NamesWith(dir.path(), "big.ply.tmp-").empty(); }, 2))
+        << "the output was never begun";
+    const auto sent = std::chrono::steady_clock::now();
+    kill(pid, signal);
+    EXPECT_EQ(WaitFor(pid), 128 + signal) << testing::ReadFileBytes(dir.File("log"));
+    EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - sent).count(), 1);
+    EXPECT_NE(testing::ReadFileBytes(dir.File("log")).find("stopped by SIG"), std::string::npos)
+        << testing::ReadFileBytes(dir.File("log"));
+    EXPECT_TRUE(NamesWith(dir.path(), "big.ply").empty()) << signal << ": output left";
+  }
+}
+
+// A refine job in tiles, stopped by SIGTERM: its work directory and temporary output go too.
+TEST(CliTest, SigtermStopsARefineInTilesAndRemovesItsWorkDirectory) {
+  testing::ScratchDir dir;
+  const std::string compact = CompactFandisk(dir);
+  const std::filesystem::path work = dir.path() / "work";
+  std::filesystem::create_directories(work);
+  // 4 M output points under 64 MiB: a few seconds of rounds in tiles under `work`.
+  const pid_t pid = StartPcm({"refine", compact, dir.File("dense.ply"), "--factor", "2000",
+                              "--memory-limit", "64M", "--work-dir", work.string()},
+                             dir.File("log"));
+  EXPECT_TRUE(WaitUntil(
+      [&] {
+        const std::vector<std::string> jobs = NamesWith(work, "pcm-");
+        std::error_code error;
+        return !jobs.empty() && !std::filesystem::is_empty(work / jobs[0], error) && !error;
+      },
+      2))
+      << "the job never made its files";
+  kill(pid, SIGTERM);
+  EXPECT_EQ(WaitFor(pid), 143) << testing::ReadFileBytes(dir.File("log"));
+  EXPECT_TRUE(NamesWith(work, "").empty()) << "the work directory was left";
+  EXPECT_TRUE(NamesWith(dir.path(), "dense.ply").empty()) << "output left";
 }
 
 }  // namespace

@@ -285,7 +285,7 @@ TEST_F(EngineFlagsTest, BadValuesAndServerRunsAreRefused) {
       std::vector<std::string> args = {command, in, out, "--server", "127.0.0.1:1"};
       args.insert(args.end(), flag.begin(), flag.end());
       Outcome run = Pcm(dir_, args);
-      EXPECT_EQ(run.exit_code, 1) << command << " " << flag[0];
+      EXPECT_EQ(run.exit_code, 2) << command << " " << flag[0];  // a usage error
       EXPECT_NE(run.err.find(flag[0] + " applies to a job run in process"), std::string::npos)
           << run.err;
       EXPECT_NE(run.err.find("pcm-net serve --memory-limit"), std::string::npos) << run.err;
