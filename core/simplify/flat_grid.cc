@@ -15,6 +15,7 @@
 #include <tbb/enumerable_thread_specific.h>
 
 #include "core/base/prefault.h"
+#include "core/simplify/farthest_spread.h"
 #include "core/simplify/grid_cells.h"
 
 namespace pcm {
@@ -22,6 +23,7 @@ namespace {
 
 using simplify_internal::CellBox;
 using simplify_internal::CellIndex;
+using simplify_internal::FarthestPointSpread;
 using simplify_internal::GatherOn;
 using simplify_internal::GatherTileCells;
 using simplify_internal::Grid;
@@ -43,27 +45,6 @@ struct SharedCell {
   uint64_t nearest_point = ~uint64_t{0};  // global index
   uint32_t kept = 1;
 };
-
-// The farthest-point spread within one cell: `group` holds the cell's points in point order and
-// `first` the position in it of the point the cell keeps first; appends the positions in `group`
-// of kept - 1 more.
-template <typename PositionOf>
-void SpreadInCell(size_t group_size, PositionOf position_of, size_t first, uint32_t kept,
-                  std::vector<float>& distance, std::vector<size_t>& out) {
-  distance.assign(group_size, std::numeric_limits<float>::infinity());
-  size_t last = first;
-  for (uint32_t k = 1; k < kept; ++k) {
-    size_t best = 0;
-    for (size_t j = 0; j < group_size; ++j) {
-      const float d = (position_of(j) - position_of(last)).squaredNorm();
-      distance[j] = std::min(distance[j], d);
-      if (distance[j] > distance[best]) best = j;
-    }
-    last = best;
-    distance[best] = -1;  // taken
-    out.push_back(best);
-  }
-}
 
 // How many points each cell keeps beyond one: the points the grid's rounding left over go to the
 // fullest cells, one at a time to the cell with the most points per kept point (ties: the smaller
@@ -420,7 +401,7 @@ Status ChooseInSharedCells(State& state, const GridTileVisitor& for_each_tile) {
     size_t first = begin;
     while (spread[first].point != cell.nearest_point) ++first;
     more.clear();
-    SpreadInCell(
+    FarthestPointSpread(
         end - begin, [&](size_t j) -> const Vec3f& { return spread[begin + j].position; },
         first - begin, cell.kept, distance, more);
     for (size_t j : more) state.shared_chosen.push_back(spread[begin + j].point);
@@ -564,7 +545,7 @@ std::vector<uint32_t> FlatGridPlan::SelectIn(const GridTile& tile) {
     size_t at = begin;
     while (grouped[at].second != first[c]) ++at;
     more.clear();
-    SpreadInCell(
+    FarthestPointSpread(
         end - begin,
         [&](size_t j) -> const Vec3f& { return tile.positions[grouped[begin + j].second]; },
         at - begin, kept[c], distance, more);
