@@ -218,5 +218,39 @@ TEST(ServerTest, RemoteRefineIsByteIdenticalToLocal) {
   EXPECT_EQ(server.WorkDirEntries(), 0u);
 }
 
+// A factor whose product with the input has no 64-bit value (1e300; any product of 2^63 or
+// more) was undefined behaviour, then a job with a target of 2^63: it is INVALID_ARGUMENT naming
+// the field, before any output, as in process.
+TEST(ServerTest, ARefineFactorBeyondTheMostACloudHoldsIsInvalidArgument) {
+  ScratchDir dir;
+  TestServer server;
+  const std::string dense = WriteSampledModel(dir, "fandisk.off", 20'000, "fandisk.ply");
+  const std::string compact = dir.File("compact.ply");
+  ASSERT_TRUE(SimplifyLocally(dense, compact, {.rate = 0.1}).ok());
+  for (const double factor : {1e300, 0x1p63 / 2000, 1e12}) {
+    RefineOptions options;
+    options.factor = factor;
+    auto source = OpenPointFile(compact);
+    ASSERT_TRUE(source.ok());
+    const std::string never = dir.File("never.ply");
+    auto refused = client::RemoteRefine(
+        server.Remote(), client::ChunksOf(**source), options,
+        client::IntoSink([never](const OutputHeader& header) {
+          return OpenPlyWriter(
+              never,
+              PlyWriteOptions{{.normals = true, .features = true}, header.comments, header.origin});
+        }),
+        {});
+    EXPECT_EQ(refused.status().code(), StatusCode::kInvalidArgument)
+        << factor << ": " << refused.status().ToString();
+    EXPECT_NE(refused.status().message().find("factor"), std::string::npos)
+        << refused.status().ToString();
+    EXPECT_NE(refused.status().message().find("above the most a cloud may hold"), std::string::npos)
+        << refused.status().ToString();
+    EXPECT_FALSE(std::filesystem::exists(never));
+  }
+  EXPECT_EQ(server.WorkDirEntries(), 0u);
+}
+
 }  // namespace
 }  // namespace pcm::testing
