@@ -97,6 +97,7 @@ int RunRefine(auto& a, const std::atomic<bool>* cancelled) {
     return UsageFailure(
         InvalidArgumentError("give the output size: one of --factor, --target-points and --rate"));
   }
+  if (Status s = ValidateRefineOptions(options); !s.ok()) return UsageFailure(s);
 #ifdef PCM_NETWORK
   if (!a.remote.server.empty()) {
     if (Status s = CheckNoEngineFlagsWithServer(a.engine); !s.ok()) return UsageFailure(s);

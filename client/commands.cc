@@ -145,6 +145,7 @@ namespace {
 int RunSimplify(auto& a, const std::atomic<bool>* cancelled) {
   if (a.target_points > 0) a.options.target_points = a.target_points;
   a.options.classify.use_plane_fit = !a.no_plane_fit;
+  if (Status s = ValidateSimplifyOptions(a.options); !s.ok()) return UsageFailure(s);
 #ifdef PCM_NETWORK
   if (!a.remote.server.empty()) {
     if (Status s = CheckNoEngineFlagsWithServer(a.engine); !s.ok()) return UsageFailure(s);

@@ -200,7 +200,7 @@ TEST(CliTest, ErrorsNameTheProblemAndExitNonZero) {
       Pcm("simplify " + bad + " " + dir.File("out.ply") + " --rate 0.1 --target-points 5");
   EXPECT_EQ(usage.exit_code, 2);
   CommandRun rate = Pcm("simplify " + bad + " " + dir.File("out.ply") + " --rate 2");
-  EXPECT_EQ(rate.exit_code, 1);
+  EXPECT_EQ(rate.exit_code, 2);
   EXPECT_NE(rate.out.find("rate 2"), std::string::npos) << rate.out;
 
   // An output that cannot be written is refused before the job starts.
@@ -337,6 +337,8 @@ TEST(CliTest, UsageErrorsExitTwoBeforeAnyWork) {
             "--factor: 0 must be at least 1: refinement only adds points"},
            {"refine " + kitten + " " + out + " --rate -1", "--rate: -1 must be positive"},
            {"refine " + kitten + " " + out, "one of --factor, --target-points and --rate"},
+           {"refine " + kitten + " " + out + " --factor 2 --leaf-capacity 2", "leaf capacity 2"},
+           {"simplify " + kitten + " " + out + " --leaf-capacity 0", "leaf"},
            {"compare " + kitten + " " + kitten + " --mode sideways", "--mode 'sideways'"},
            {"render " + dir.File("alone.png"), "give the clouds and then the PNG"},
            {"simplify " + kitten + " " + out + " --precision 0.01", "--precision applies"},
