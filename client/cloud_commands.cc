@@ -93,17 +93,19 @@ int RunRefine(auto& a, const std::atomic<bool>* cancelled) {
   options.factor = a.factor;
   if (a.target_points > 0) options.target_points = a.target_points;
   options.rate = a.rate;
+  Status size = ValidateRefineOptions(options);
   if (!options.factor && !options.target_points && !options.rate) {
-    return UsageFailure(
-        InvalidArgumentError("give the output size: one of --factor, --target-points and --rate"));
+    size =
+        InvalidArgumentError("give the output size: one of --factor, --target-points and --rate");
   }
-  if (Status s = ValidateRefineOptions(options); !s.ok()) return UsageFailure(s);
 #ifdef PCM_NETWORK
   if (!a.remote.server.empty()) {
     if (Status s = CheckNoEngineFlagsWithServer(a.engine); !s.ok()) return UsageFailure(s);
+    if (!size.ok()) return UsageFailure(size);
     return RunRemoteRefine(a.input, a.output, a.output_flags, options, a.threads, a.json, a.remote);
   }
 #endif
+  if (!size.ok()) return UsageFailure(size);
   const EngineOptions engine = PrepareLocalEngine(a.engine);
   return RunLocalJob(
       "refine", a.input, a.output, a.output_flags, ReadOptions{}, a.json, a.threads, cancelled,
