@@ -190,6 +190,12 @@ ServiceCommands::ServiceCommands(CLI::App& app) {
                    "Points a job may send (0: no limit); more get RESOURCE_EXHAUSTED")
       ->envname("PCM_MAX_POINTS_PER_JOB")
       ->capture_default_str();
+  serve_
+      ->add_option("--max-output-points-per-job", c.max_output_points_per_job,
+                   "Points a job may write (0: as --max-points-per-job); more get "
+                   "RESOURCE_EXHAUSTED")
+      ->envname("PCM_MAX_OUTPUT_POINTS_PER_JOB")
+      ->capture_default_str();
   AddByteSizeOption(*serve_, "--memory-limit", c.memory_limit,
                     "Memory for jobs, shared evenly by --max-jobs: bytes, or with a K, M or G "
                     "suffix (powers of 1024); a job whose cloud does not fit its share is tiled "

@@ -237,6 +237,7 @@ class JobReactor final : public grpc::ServerBidiReactor<v1::JobRequest, v1::JobR
   EngineOptions Engine() const {
     EngineOptions engine;
     engine.memory_limit = JobMemoryLimit(*env_.config);
+    engine.max_output_points = JobOutputLimit(*env_.config);
     engine.work_dir = work_dir_.path();
     return engine;
   }

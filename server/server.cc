@@ -55,12 +55,14 @@ Result<std::unique_ptr<PcmServer>> PcmServer::Start(const ServiceConfig& config)
   grpc::HealthCheckServiceInterface* health = server->server_->GetHealthCheckService();
   health->SetServingStatus(true);
   health->SetServingStatus(kServiceName, true);
-  spdlog::info("listening on {} ({}; max {} jobs of {} memory, {} points a job; work dir {})",
-               server->address(), config.tls_cert_file.empty() ? "plain TCP" : "TLS",
-               config.max_jobs, FormatByteSize(JobMemoryLimit(config)),
-               config.max_points_per_job == 0 ? std::string("any number of")
-                                              : std::to_string(config.max_points_per_job),
-               server->service_->work_dirs().root().string());
+  auto points = [](uint64_t limit) {
+    return limit == 0 ? std::string("any number of") : std::to_string(limit);
+  };
+  spdlog::info(
+      "listening on {} ({}; max {} jobs of {} memory, {} points in and {} out a job; work dir {})",
+      server->address(), config.tls_cert_file.empty() ? "plain TCP" : "TLS", config.max_jobs,
+      FormatByteSize(JobMemoryLimit(config)), points(config.max_points_per_job),
+      points(JobOutputLimit(config)), server->service_->work_dirs().root().string());
   return server;
 }
 

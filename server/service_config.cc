@@ -43,6 +43,11 @@ Status ValidateServiceConfig(const ServiceConfig& config) {
   return Status::Ok();
 }
 
+uint64_t JobOutputLimit(const ServiceConfig& config) {
+  return config.max_output_points_per_job != 0 ? config.max_output_points_per_job
+                                               : config.max_points_per_job;
+}
+
 uint64_t JobMemoryLimit(const ServiceConfig& config) {
   return config.memory_limit / static_cast<uint64_t>(config.max_jobs);
 }

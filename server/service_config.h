@@ -24,6 +24,10 @@ struct ServiceConfig {
   // Points one job may send; 0 = no limit. More is RESOURCE_EXHAUSTED (checked against the
   // header's declared count before any chunk is read, and again as chunks arrive).
   uint64_t max_points_per_job = 0;
+  // Points one job may write (a Refine's target); 0 = max_points_per_job, so that one limit
+  // bounds both. More is RESOURCE_EXHAUSTED before the job reads a point when the header declares
+  // the count, else once the input is in, before any output.
+  uint64_t max_output_points_per_job = 0;
   // Per-job work directories ("job-<n>-<pid>") live here, with the tiles of the job's engine
   // inside; any left from an earlier process are removed at start. Empty: "<system temp
   // dir>/pcm-work".
@@ -45,6 +49,10 @@ Status ValidateServiceConfig(const ServiceConfig& config);
 
 // The memory one job may use: config.memory_limit / config.max_jobs (REQUIRES max_jobs >= 1).
 uint64_t JobMemoryLimit(const ServiceConfig& config);
+
+// The most points one job may write: max_output_points_per_job, else max_points_per_job (0: no
+// limit).
+uint64_t JobOutputLimit(const ServiceConfig& config);
 
 // The token of `path`: its first line, without surrounding white space. NOT_FOUND when the file
 // cannot be read, INVALID_ARGUMENT when the token is empty.

@@ -55,6 +55,13 @@ Status ValidateEngineOptions(const EngineOptions& options) {
   return Status::Ok();
 }
 
+Status CheckOutputLimit(const EngineOptions& options, uint64_t points) {
+  if (options.max_output_points == 0 || points <= options.max_output_points) return Status::Ok();
+  return ResourceExhaustedError(
+      "the output of " + std::to_string(points) + " points is beyond the limit of " +
+      std::to_string(options.max_output_points) + " points a job (--max-output-points-per-job)");
+}
+
 MemoryPlan MemoryPlanFor(const EngineOptions& options, uint64_t points, int threads) {
   MemoryPlan plan;
   const unsigned cores = threads > 0 ? static_cast<unsigned>(threads)

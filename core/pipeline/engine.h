@@ -27,10 +27,17 @@ struct EngineOptions {
   TileStorage* storage = nullptr;
   // Points a tile holds; 0 derives it from memory_limit. For tests that need many tiles.
   uint64_t tile_budget = 0;
+  // The most points the job may write (a server's --max-output-points-per-job): a job asking for
+  // more is RESOURCE_EXHAUSTED before it reads a point when its input declares a count, else once
+  // the input is read, before any output. 0: no limit.
+  uint64_t max_output_points = 0;
 };
 
 // INVALID_ARGUMENT naming the option.
 Status ValidateEngineOptions(const EngineOptions& options);
+
+// RESOURCE_EXHAUSTED when an output of `points` is beyond options.max_output_points.
+Status CheckOutputLimit(const EngineOptions& options, uint64_t points);
 
 // How a job spends its memory limit (MemoryPlanFor).
 struct MemoryPlan {

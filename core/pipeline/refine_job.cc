@@ -230,6 +230,7 @@ Result<RefineStats> RefineInTiles(PointSource& source, const RefineOptions& opti
   summary.seconds_read = SecondsSince(start);
   const uint64_t input_points = input.points();
   PCM_ASSIGN_OR_RETURN(const uint64_t target, RefineTarget(options, input_points));
+  PCM_RETURN_IF_ERROR(CheckOutputLimit(engine, target));
   const CloudInfo info = input.info();
   auto open = [&]() {
     return open_sink(
@@ -298,7 +299,9 @@ Result<RefineJobSummary> RunRefineJob(PointSource& source, const SinkFactory& op
         "the input has no normals (nx ny nz): refine needs the oriented normals pcm simplify "
         "writes; run `pcm simplify IN OUT --rate 1` to add them");
   }
-  PCM_RETURN_IF_ERROR(PlannedRefineTarget(options, source.info()).status());
+  PCM_ASSIGN_OR_RETURN(const std::optional<uint64_t> planned,
+                       PlannedRefineTarget(options, source.info()));
+  if (planned) PCM_RETURN_IF_ERROR(CheckOutputLimit(engine, *planned));
   tbb::task_arena arena(context.threads > 0 ? context.threads : tbb::task_arena::automatic);
   auto outcome = pipeline_internal::ExecuteInArena(arena, [&]() -> Result<RefineJobSummary> {
     PCM_ASSIGN_OR_RETURN(const JobDirectory dir, JobDirectory::Create(WorkDirParent(engine)));

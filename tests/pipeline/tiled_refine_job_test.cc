@@ -280,5 +280,54 @@ TEST(RefineJobInputTest, ANonUnitNormalIsNamedByItsIndex) {
   EXPECT_FALSE(std::filesystem::exists(output));
 }
 
+// A source that hides its input's point count, as a stream without a declared count does.
+class UndeclaredCount : public PointSource {
+ public:
+  explicit UndeclaredCount(std::unique_ptr<PointSource> source) : source_(std::move(source)) {
+    info_ = source_->info();
+    info_.point_count.reset();
+  }
+  const CloudInfo& info() const override { return info_; }
+  Result<PointBatch> Next() override { return source_->Next(); }
+
+ private:
+  std::unique_ptr<PointSource> source_;
+  CloudInfo info_;
+};
+
+TEST(RefineJobOutputLimitTest, AnOutputBeyondTheLimitIsRefusedBeforeAnyIsWritten) {
+  testing::ScratchDir dir;
+  PointBatch cloud({.normals = true});
+  for (int i = 0; i < 2'000; ++i)
+    cloud.Append(Vec3f(float(i % 40), float(i / 40), 0), Vec3f(0, 0, 1));
+  const std::string input = dir.File("flat.ply"), output = dir.File("out.ply");
+  ASSERT_TRUE(WritePlyFile(input, cloud).ok());
+  RefineOptions options;
+  options.factor = 500;  // 1,000,000 points from 2,000
+  EngineOptions engine;
+  engine.max_output_points = 100'000;
+  for (bool declared : {true, false}) {
+    SCOPED_TRACE(declared ? "count declared" : "count not declared");
+    auto file = OpenPointFile(input);
+    ASSERT_TRUE(file.ok()) << file.status().ToString();
+    std::unique_ptr<PointSource> source = std::move(*file);
+    if (!declared) source = std::make_unique<UndeclaredCount>(std::move(source));
+    auto summary = RunRefineJob(*source, PlySink(output), options, {}, engine);
+    ASSERT_FALSE(summary.ok());
+    EXPECT_EQ(summary.status().code(), StatusCode::kResourceExhausted);
+    EXPECT_EQ(summary.status().message(),
+              "the output of 1000000 points is beyond the limit of 100000 points a job "
+              "(--max-output-points-per-job)");
+    EXPECT_FALSE(std::filesystem::exists(output));
+  }
+  // Within the limit the same job runs.
+  options.factor = 50;
+  auto source = OpenPointFile(input);
+  ASSERT_TRUE(source.ok());
+  auto summary = RunRefineJob(**source, PlySink(output), options, {}, engine);
+  ASSERT_TRUE(summary.ok()) << summary.status().ToString();
+  EXPECT_EQ(summary->stats.output_points, 100'000u);
+}
+
 }  // namespace
 }  // namespace pcm

@@ -2,6 +2,7 @@
 // keeps serving, leaves no files, and a good job succeeds afterwards. Also: cancellation,
 // deadlines and --max-jobs.
 #include <cmath>
+#include <filesystem>
 #include <limits>
 #include <thread>
 
@@ -236,6 +237,27 @@ class ScriptedReader final : public server::RequestReader {
   size_t next_ = 0;
   int reads_ = 0;
 };
+
+TEST_F(MalformedStreamTest, RefineOutputsBeyondTheLimitAreRefusedBeforeTheJobRuns) {
+  // --max-points-per-job 50,000 bounds what a job writes too: 2,000 points refined 500 times
+  // would be 1,000,000. Refused before a point is read (the file declares its count).
+  ScratchDir dir;
+  const std::string input = WriteSampledModel(dir, "fandisk.off", 2'000, "small.ply");
+  RefineOptions options;
+  options.factor = 500;
+  auto refused = RefineRemotely(server_.Remote(), input, dir.File("big.ply"), options);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_EQ(refused.status().code(), pcm::StatusCode::kResourceExhausted);
+  EXPECT_NE(refused.status().message().find("the output of 1000000 points is beyond the limit of "
+                                            "50000 points a job (--max-output-points-per-job)"),
+            std::string::npos)
+      << refused.status().message();
+  EXPECT_FALSE(std::filesystem::exists(dir.File("big.ply")));
+  options.factor = 20;  // 40,000 points: within the limit
+  auto done = RefineRemotely(server_.Remote(), input, dir.File("fine.ply"), options);
+  ASSERT_TRUE(done.ok()) << done.status().ToString();
+  EXPECT_EQ(server_.WorkDirEntries(), 0u);
+}
 
 TEST_F(MalformedStreamTest, StreamSourcePullsOneMessagePerChunk) {
   ScriptedReader reader({ChunkRequest(Points(0, 100)), ChunkRequest({}),
