@@ -41,7 +41,7 @@ inline Status CheckOutputPath(const std::string& output) {
     return PermissionDeniedError(output + ": cannot write in " + dir.string() + ": " +
                                  std::strerror(errno));
   }
-  return Status::Ok();
+  return CheckOutputFile(output);  // not a device, FIFO, socket or link to one (core/io)
 }
 
 // Runs `run(source, sink factory, context)` on `input` into `output` as `output_flags` say, then
