@@ -27,17 +27,22 @@ int JobThreads(const ServiceConfig& config, uint32_t requested) {
   return requested == 0 ? limit : std::min(limit, static_cast<int>(requested));
 }
 
-Status StoppedStatus(const JobEnvironment& env, const grpc::CallbackServerContext& context) {
-  if (env.slots->draining()) {
+Status StoppedStatus(bool draining, std::chrono::system_clock::time_point deadline,
+                     std::chrono::system_clock::time_point now) {
+  if (draining) {
     return UnavailableError(
         "the server is shutting down and the drain timeout passed; the job was stopped");
   }
-  if (context.deadline() <= std::chrono::system_clock::now()) {
+  if (deadline <= now + kDeadlineSlack) {
     return {StatusCode::kDeadlineExceeded, "the job's deadline passed; its work was stopped"};
   }
   return CancelledError(
       "the call was cancelled (the client went away, or the server is shutting down); the "
       "job's work was stopped");
+}
+
+Status StoppedStatus(const JobEnvironment& env, const grpc::CallbackServerContext& context) {
+  return StoppedStatus(env.slots->draining(), context.deadline(), std::chrono::system_clock::now());
 }
 
 Status FinalStatus(Status status, bool call_ended, const JobEnvironment& env,

@@ -2,6 +2,7 @@
 // status a job ends with when its call ended under it, and the one log line per job.
 #pragma once
 
+#include <chrono>
 #include <cstdint>
 #include <string>
 
@@ -24,7 +25,13 @@ grpc::Status AdmitJob(const grpc::CallbackServerContext& context, const JobEnvir
 int JobThreads(const ServiceConfig& config, uint32_t requested);
 
 // Why a job stopped when its call ended: UNAVAILABLE when the server drains, DEADLINE_EXCEEDED
-// when the deadline passed, else CANCELLED (the client went away).
+// when the deadline passed or was less than kDeadlineSlack away, else CANCELLED (the client went
+// away). The slack: the server's copy of the deadline runs from when the header arrived, the
+// client's from before it sent it, so a client whose deadline fires cancels the call a network
+// latency before the server's deadline passes.
+inline constexpr std::chrono::milliseconds kDeadlineSlack{1000};
+Status StoppedStatus(bool draining, std::chrono::system_clock::time_point deadline,
+                     std::chrono::system_clock::time_point now);
 Status StoppedStatus(const JobEnvironment& env, const grpc::CallbackServerContext& context);
 
 // The status a job's call ends with. When the call ended (`call_ended`), OK, CANCELLED and

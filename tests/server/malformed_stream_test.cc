@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 
+#include "server/job_support.h"
 #include "server/stream_source.h"
 #include "tests/server/server_fixture.h"
 #include "tests/support/models.h"
@@ -190,6 +191,24 @@ TEST_F(MalformedStreamTest, DeadlineStopsTheJob) {
   EXPECT_EQ(stream->Finish().error_code(), StatusCode::DEADLINE_EXCEEDED);
   EXPECT_TRUE(server_.WaitForWorkDirEntries(0, 1.0));
   ExpectGoodJobSucceeds();
+}
+
+// A client's deadline fires a network latency before the server's copy of it (which started when
+// the header arrived), and its cancel reached the server first: that was logged as CANCELLED, "the
+// client went away", in 3 runs of 4.
+TEST(StoppedStatusTest, ACallEndedJustBeforeItsDeadlineIsTheDeadline) {
+  using std::chrono::milliseconds;
+  const auto now = std::chrono::system_clock::now();
+  EXPECT_EQ(server::StoppedStatus(false, now - milliseconds(5), now).code(),
+            pcm::StatusCode::kDeadlineExceeded);
+  EXPECT_EQ(server::StoppedStatus(false, now + milliseconds(20), now).code(),
+            pcm::StatusCode::kDeadlineExceeded);
+  EXPECT_EQ(server::StoppedStatus(false, now + std::chrono::seconds(30), now).code(),
+            pcm::StatusCode::kCancelled);
+  EXPECT_EQ(server::StoppedStatus(false, std::chrono::system_clock::time_point::max(), now).code(),
+            pcm::StatusCode::kCancelled);  // no deadline
+  EXPECT_EQ(server::StoppedStatus(true, now - milliseconds(5), now).code(),
+            pcm::StatusCode::kUnavailable);
 }
 
 TEST_F(MalformedStreamTest, JobsOverMaxJobsAreRefusedUntilOneEnds) {
