@@ -218,6 +218,18 @@ ServiceCommands::ServiceCommands(CLI::App& app) {
                    "Seconds running jobs get to finish after SIGTERM/SIGINT")
       ->envname("PCM_DRAIN_TIMEOUT")
       ->capture_default_str();
+  serve_
+      ->add_option("--idle-timeout", c.idle_timeout_seconds,
+                   "Seconds a job waits for the client's next message before it ends with "
+                   "DEADLINE_EXCEEDED (0: for ever)")
+      ->envname("PCM_IDLE_TIMEOUT")
+      ->capture_default_str();
+  serve_
+      ->add_option("--keepalive", c.keepalive_seconds,
+                   "Seconds without traffic before a connection is pinged, and an unanswered ping "
+                   "drops it (0: no pings)")
+      ->envname("PCM_KEEPALIVE")
+      ->capture_default_str();
   serve_->add_option("--threads", c.threads, "Worker threads per job (0 = all cores)")
       ->envname("PCM_THREADS")
       ->capture_default_str();

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <thread>
 
+#include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
 #include "server/wire.h"
@@ -43,6 +44,12 @@ Status StoppedStatus(bool draining, std::chrono::system_clock::time_point deadli
 
 Status StoppedStatus(const JobEnvironment& env, const grpc::CallbackServerContext& context) {
   return StoppedStatus(env.slots->draining(), context.deadline(), std::chrono::system_clock::now());
+}
+
+Status IdleStatus(const ServiceConfig& config) {
+  return {StatusCode::kDeadlineExceeded,
+          fmt::format("no message from the client for {} s (--idle-timeout): the job was stopped",
+                      config.idle_timeout_seconds)};
 }
 
 Status FinalStatus(Status status, bool call_ended, const JobEnvironment& env,

@@ -39,14 +39,19 @@ Status StoppedStatus(const JobEnvironment& env, const grpc::CallbackServerContex
 Status FinalStatus(Status status, bool call_ended, const JobEnvironment& env,
                    const grpc::CallbackServerContext& context);
 
+// DEADLINE_EXCEEDED naming --idle-timeout: the client sent nothing for that long.
+Status IdleStatus(const ServiceConfig& config);
+
 // A job's read of the next message through `reads`: true with it, false when the client
-// half-closed; StoppedStatus when the call ended (cancelled, deadline, drain).
+// half-closed; StoppedStatus when the call ended (cancelled, deadline, drain); IdleStatus when
+// nothing came for --idle-timeout.
 template <typename Request>
 Result<bool> ReadForJob(ReadAhead<Request>& reads, Request* request, const JobEnvironment& env,
                         const grpc::CallbackServerContext& context) {
   using Outcome = typename ReadAhead<Request>::Outcome;
-  const Outcome outcome = reads.Read(request);
+  const Outcome outcome = reads.Read(request, IdleLimit(*env.config));
   if (outcome == Outcome::kMessage) return true;
+  if (outcome == Outcome::kIdle) return IdleStatus(*env.config);
   if (outcome == Outcome::kClosed && !reads.cancelled() && !context.IsCancelled()) return false;
   return StoppedStatus(env, context);
 }

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <atomic>
+#include <chrono>
 #include <condition_variable>
 #include <cstddef>
 #include <deque>
@@ -26,6 +27,7 @@ class ReadAhead {
     kMessage,    // `request` holds the next message
     kClosed,     // the client half-closed, or a read failed (the call may have ended)
     kCancelled,  // Cancel() was called
+    kIdle,       // nothing arrived within the timeout
   };
 
   // `start_read` starts one gRPC read into the buffer it is given (the reactor's StartRead). It
@@ -33,13 +35,19 @@ class ReadAhead {
   explicit ReadAhead(std::function<void(Request*)> start_read)
       : start_read_(std::move(start_read)) {}
 
-  // The job's side: blocks until the next message, the end of the input, or Cancel().
-  Outcome Read(Request* request) {
+  // The job's side: blocks until the next message, the end of the input, Cancel(), or `idle`
+  // without any of them (zero: no limit).
+  Outcome Read(Request* request, std::chrono::milliseconds idle = std::chrono::milliseconds(0)) {
     std::unique_lock lock(mu_);
     reading_ = true;
     MaybeStartRead(lock);
     lock.lock();
-    changed_.wait(lock, [&] { return !inbox_.empty() || closed_ || cancelled_.load(); });
+    const auto ready = [&] { return !inbox_.empty() || closed_ || cancelled_.load(); };
+    if (idle.count() == 0) {
+      changed_.wait(lock, ready);
+    } else if (!changed_.wait_for(lock, idle, ready)) {
+      return Outcome::kIdle;
+    }
     if (cancelled_.load()) return Outcome::kCancelled;
     if (inbox_.empty()) return Outcome::kClosed;
     request->Swap(&inbox_.front());

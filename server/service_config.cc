@@ -1,6 +1,7 @@
 #include "server/service_config.h"
 
 #include <cerrno>
+#include <cmath>
 #include <cstring>
 #include <fstream>
 #include <sstream>
@@ -36,11 +37,22 @@ Status ValidateServiceConfig(const ServiceConfig& config) {
     return InvalidArgumentError(
         fmt::format("--drain-timeout {}: must be >= 0 seconds", config.drain_timeout_seconds));
   }
+  for (const auto& [flag, seconds] : {std::pair{"--idle-timeout", config.idle_timeout_seconds},
+                                      std::pair{"--keepalive", config.keepalive_seconds}}) {
+    if (!(seconds >= 0 && seconds <= 86'400)) {
+      return InvalidArgumentError(
+          fmt::format("{} {}: must be from 0 (off) to 86400 seconds", flag, seconds));
+    }
+  }
   if (config.threads < 0) {
     return InvalidArgumentError(
         fmt::format("--threads {}: must be >= 0 (0 = all cores)", config.threads));
   }
   return Status::Ok();
+}
+
+std::chrono::milliseconds IdleLimit(const ServiceConfig& config) {
+  return std::chrono::milliseconds(std::llround(config.idle_timeout_seconds * 1000));
 }
 
 uint64_t JobOutputLimit(const ServiceConfig& config) {

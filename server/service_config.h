@@ -2,6 +2,7 @@
 // here, passed down by const&.
 #pragma once
 
+#include <chrono>
 #include <cstdint>
 #include <string>
 
@@ -40,6 +41,13 @@ struct ServiceConfig {
   std::string auth_token_file;
   // On SIGTERM/SIGINT: running jobs get this long to finish, then they are cancelled.
   double drain_timeout_seconds = 30;
+  // A job waiting this long for the client's next message ends with DEADLINE_EXCEEDED and frees
+  // its slot: a client that stalls cannot hold one. 0 = wait for ever.
+  double idle_timeout_seconds = 60;
+  // Every connection is pinged after this long without traffic, and dropped (its calls
+  // cancelled) when a ping goes this long unanswered: a client that vanished without closing
+  // its connection frees its slot within twice this. 0 = no pings.
+  double keepalive_seconds = 30;
   // Worker threads per job; 0 = all cores. Results do not depend on it.
   int threads = 0;
 };
@@ -49,6 +57,9 @@ Status ValidateServiceConfig(const ServiceConfig& config);
 
 // The memory one job may use: config.memory_limit / config.max_jobs (REQUIRES max_jobs >= 1).
 uint64_t JobMemoryLimit(const ServiceConfig& config);
+
+// idle_timeout_seconds, in whole milliseconds (zero: no limit).
+std::chrono::milliseconds IdleLimit(const ServiceConfig& config);
 
 // The most points one job may write: max_output_points_per_job, else max_points_per_job (0: no
 // limit).

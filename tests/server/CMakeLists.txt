@@ -1,7 +1,7 @@
 # The gRPC service over loopback: a real server on 127.0.0.1 port 0, and `pcm serve` as a child.
 pcm_test(server_test
          SOURCES server_fixture.cc server_test.cc malformed_stream_test.cc security_test.cc
-                 serve_process_test.cc pcmz_wire_test.cc wire_test.cc
+                 serve_process_test.cc pcmz_wire_test.cc wire_test.cc keepalive_test.cc
          DEPS pcm_server pcm_remote TIMEOUT 300)
 target_compile_definitions(server_test PRIVATE PCM_BINARY="$<TARGET_FILE:pcm>")
 add_dependencies(server_test pcm)

@@ -211,6 +211,44 @@ TEST(StoppedStatusTest, ACallEndedJustBeforeItsDeadlineIsTheDeadline) {
             pcm::StatusCode::kUnavailable);
 }
 
+// A client that sent its header and then nothing held its --max-jobs slot for ever; now the
+// job ends after --idle-timeout and the slot serves the next client.
+TEST(IdleClientTest, AStalledClientFreesItsSlotAfterTheIdleTimeout) {
+  server::ServiceConfig config;
+  config.max_jobs = 1;
+  config.idle_timeout_seconds = 0.5;
+  TestServer server(config);
+  auto channel = grpc::CreateChannel(server.address(), grpc::InsecureChannelCredentials());
+  auto stub = v1::PointCloudService::NewStub(channel);
+  grpc::ClientContext stalled;
+  stalled.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(20));
+  auto stream = stub->Simplify(&stalled);
+  ASSERT_TRUE(stream->Write(HeaderRequest(4'000)));
+  const auto start = std::chrono::steady_clock::now();
+  v1::JobResponse response;
+  while (stream->Read(&response)) {
+  }
+  const grpc::Status status = stream->Finish();
+  const double waited =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  EXPECT_EQ(status.error_code(), StatusCode::DEADLINE_EXCEEDED);
+  EXPECT_NE(status.error_message().find("no message from the client for 0.5 s (--idle-timeout)"),
+            std::string::npos)
+      << status.error_message();
+  EXPECT_LT(waited, 10.0);  // the client's own deadline is 20 s away
+  EXPECT_TRUE(server.WaitForWorkDirEntries(0, 1.0));
+  // The one slot is free again: a good job runs.
+  SampledModel model = SampleModel("fandisk.off", 4'000, 11);
+  const auto& positions = model.samples.points.positions();
+  std::vector<v1::JobResponse> responses;
+  const grpc::Status good = SendRaw(
+      server.address(),
+      {HeaderRequest(4'000), ChunkRequest({positions.data(), positions.size()}), EndRequest()},
+      &responses);
+  ASSERT_TRUE(good.ok()) << good.error_message();
+  ASSERT_TRUE(responses.back().has_simplify_summary());
+}
+
 TEST_F(MalformedStreamTest, JobsOverMaxJobsAreRefusedUntilOneEnds) {
   auto channel = grpc::CreateChannel(server_.address(), grpc::InsecureChannelCredentials());
   auto stub = v1::PointCloudService::NewStub(channel);
