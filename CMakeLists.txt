@@ -18,7 +18,9 @@ if(PCM_WERROR)
   add_compile_options(-Werror)
 endif()
 if(PCM_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  # -O1 after the build type's -O3: half the compile time of the instrumented code.
+  add_compile_options(-O1 -fsanitize=address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=all)
   add_link_options(-fsanitize=address,undefined)
 endif()
 

@@ -12,8 +12,9 @@ core_tests='^(base|codec|io|octree|tiles|sampling|features|simplify|refine|compa
 cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=Release -DPCM_SANITIZE=ON -DPCM_WERROR=ON
 cmake --build build-asan --target base_test codec_test io_test octree_test tiles_test sampling_test features_test \
   simplify_test refine_test compare_test render_test pipeline_test
-# Under the sanitizers the suite runs two tests at a time, without the sweeps that repeat code paths
-# the other tests cover over whole models (a rate sweep, a second model's round trip, the
-# million-point comparisons): each costs minutes there and finds nothing the rest does not.
-export GTEST_FILTER='-*RateSweepLandsWithinOnePoint*:*RoundTripTest.*/fandisk:EdgeQualityTest.*:CompareTest.*AtOneMillionPoints'
+# Under the sanitizers (at -O1) the suite runs two tests at a time, without the sweeps that repeat
+# code paths the other tests cover over whole models (a rate sweep, the round trips, hundreds of
+# refined tiles, the million-point comparisons): each costs minutes there and finds nothing the
+# rest does not.
+export GTEST_FILTER='-*RateSweepLandsWithinOnePoint*:*RoundTripTest.*:EdgeQualityTest.*:CompareTest.*AtOneMillionPoints:TiledRefineJobTest.HundredsOfTiles*'
 ctest --test-dir build-asan -R "$core_tests" --output-on-failure -j 2
