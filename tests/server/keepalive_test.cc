@@ -16,7 +16,6 @@
 #include <gtest/gtest.h>
 
 #include "tests/server/server_fixture.h"
-#include "tests/support/models.h"
 
 namespace pcm::testing {
 namespace {
@@ -121,16 +120,7 @@ TEST(KeepaliveTest, AClientThatVanishesWithoutClosingFreesItsSlot) {
   proxy.Freeze();
   // Pinged after 1 s, dropped 1 s later: the job ends and its work dir goes.
   EXPECT_TRUE(server.WaitForWorkDirEntries(0, 10.0));
-
-  SampledModel model = SampleModel("fandisk.off", 4'000, 11);
-  const auto& positions = model.samples.points.positions();
-  std::vector<v1::JobResponse> responses;
-  const grpc::Status good = SendRaw(
-      server.address(),
-      {HeaderRequest(4'000), ChunkRequest({positions.data(), positions.size()}), EndRequest()},
-      &responses);
-  ASSERT_TRUE(good.ok()) << good.error_message();
-  ASSERT_TRUE(responses.back().has_simplify_summary());
+  ExpectGoodSimplify(server);  // the one slot is free again
   vanishing.TryCancel();
   EXPECT_FALSE(stream->Finish().ok());
 }

@@ -238,15 +238,7 @@ TEST(IdleClientTest, AStalledClientFreesItsSlotAfterTheIdleTimeout) {
   EXPECT_LT(waited, 10.0);  // the client's own deadline is 20 s away
   EXPECT_TRUE(server.WaitForWorkDirEntries(0, 1.0));
   // The one slot is free again: a good job runs.
-  SampledModel model = SampleModel("fandisk.off", 4'000, 11);
-  const auto& positions = model.samples.points.positions();
-  std::vector<v1::JobResponse> responses;
-  const grpc::Status good = SendRaw(
-      server.address(),
-      {HeaderRequest(4'000), ChunkRequest({positions.data(), positions.size()}), EndRequest()},
-      &responses);
-  ASSERT_TRUE(good.ok()) << good.error_message();
-  ASSERT_TRUE(responses.back().has_simplify_summary());
+  ExpectGoodSimplify(server);
 }
 
 TEST_F(MalformedStreamTest, JobsOverMaxJobsAreRefusedUntilOneEnds) {

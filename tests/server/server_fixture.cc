@@ -70,6 +70,19 @@ v1::JobRequest EndRequest() {
   return request;
 }
 
+void ExpectGoodSimplify(const TestServer& server) {
+  SampledModel model = SampleModel("fandisk.off", 4'000, 11);
+  const auto& positions = model.samples.points.positions();
+  std::vector<v1::JobResponse> responses;
+  const grpc::Status good = SendRaw(
+      server.address(),
+      {HeaderRequest(4'000), ChunkRequest({positions.data(), positions.size()}), EndRequest()},
+      &responses);
+  ASSERT_TRUE(good.ok()) << good.error_message();
+  ASSERT_FALSE(responses.empty());
+  EXPECT_TRUE(responses.back().has_simplify_summary());
+}
+
 void ExpectRefusal(const grpc::Status& status, grpc::StatusCode code, const std::string& words,
                    const TestServer& server, size_t jobs_left_running) {
   EXPECT_EQ(status.error_code(), code) << status.error_message();

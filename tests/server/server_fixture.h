@@ -55,6 +55,10 @@ grpc::Status SendRaw(const std::string& address, const std::vector<v1::JobReques
 void ExpectRefusal(const grpc::Status& status, grpc::StatusCode code, const std::string& words,
                    const TestServer& server, size_t jobs_left_running = 0);
 
+// Sends a good Simplify of 4,000 points of fandisk to `server` and expects its summary: the
+// server still serves (a slot is free).
+void ExpectGoodSimplify(const TestServer& server);
+
 // Samples tests/data/<model> at `count` points into <dir>/<file> (binary PLY with normals),
 // moved by `origin` (then written as double x y z).
 std::string WriteSampledModel(const ScratchDir& dir, const std::string& model, size_t count,
