@@ -16,6 +16,14 @@
 namespace pcm::testing {
 namespace {
 
+// `dense` simplified to 10 % in process, as <dir>/compact.ply; empty when that failed.
+std::string CompactOf(const ScratchDir& dir, const std::string& dense) {
+  const std::string compact = dir.File("compact.ply");
+  const auto done = SimplifyLocally(dense, compact, {.rate = 0.1});
+  EXPECT_TRUE(done.ok()) << done.status().ToString();
+  return done.ok() ? compact : std::string();
+}
+
 struct Case {
   std::string name;
   std::string input;  // a file in the scratch dir or tests/data
@@ -178,8 +186,8 @@ TEST(ServerTest, RemoteRefineIsByteIdenticalToLocal) {
   ScratchDir dir;
   TestServer server;
   const std::string dense = WriteSampledModel(dir, "fandisk.off", 100'000, "fandisk.ply");
-  const std::string compact = dir.File("compact.ply");
-  ASSERT_TRUE(SimplifyLocally(dense, compact, {.rate = 0.1}).ok());
+  const std::string compact = CompactOf(dir, dense);
+  ASSERT_FALSE(compact.empty());
   auto sink = [](const std::string& path) -> SinkFactory {
     return [path](const OutputHeader& header) {
       return OpenPlyWriter(
@@ -224,9 +232,9 @@ TEST(ServerTest, RemoteRefineIsByteIdenticalToLocal) {
 TEST(ServerTest, ARefineFactorBeyondTheMostACloudHoldsIsInvalidArgument) {
   ScratchDir dir;
   TestServer server;
-  const std::string dense = WriteSampledModel(dir, "fandisk.off", 20'000, "fandisk.ply");
-  const std::string compact = dir.File("compact.ply");
-  ASSERT_TRUE(SimplifyLocally(dense, compact, {.rate = 0.1}).ok());
+  const std::string compact =
+      CompactOf(dir, WriteSampledModel(dir, "fandisk.off", 20'000, "fandisk.ply"));
+  ASSERT_FALSE(compact.empty());
   for (const double factor : {1e300, 0x1p63 / 2000, 1e12}) {
     RefineOptions options;
     options.factor = factor;
