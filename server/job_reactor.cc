@@ -58,19 +58,6 @@ std::string Describe(const v1::JobHeader& header) {
   return text;
 }
 
-std::string FirstMessageName(const v1::JobRequest& request) {
-  switch (request.kind_case()) {
-    case v1::JobRequest::kChunk:
-      return "a point chunk";
-    case v1::JobRequest::kPcmz:
-      return "a .pcmz piece";
-    case v1::JobRequest::kEnd:
-      return "the end marker";
-    default:
-      return "an empty message";
-  }
-}
-
 class JobReactor final : public grpc::ServerBidiReactor<v1::JobRequest, v1::JobResponse>,
                          private RequestReader,
                          private ResponseWriter {
@@ -149,7 +136,7 @@ class JobReactor final : public grpc::ServerBidiReactor<v1::JobRequest, v1::JobR
   }
 
   Status RunJob(Record& record) {
-    PCM_ASSIGN_OR_RETURN(const v1::JobHeader header, ReadHeader());
+    PCM_ASSIGN_OR_RETURN(const v1::JobHeader header, ReadJobHeader(*this, kind_));
     PCM_ASSIGN_OR_RETURN(StreamSourceOptions source_options,
                          CloudSourceOptions(header.cloud(), env_.config->max_points_per_job));
     std::optional<PcmzCoding> pcmz_output;
@@ -171,25 +158,6 @@ class JobReactor final : public grpc::ServerBidiReactor<v1::JobRequest, v1::JobR
                              : RunRefine(header, std::move(source_options), sink, context, record));
     if (!Send(std::move(summary), /*wait=*/true)) return Stopped();
     return Status::Ok();
-  }
-
-  // The header, first message of the stream, with options for this job's kind.
-  Result<v1::JobHeader> ReadHeader() {
-    v1::JobRequest first;
-    PCM_ASSIGN_OR_RETURN(const bool got, Read(&first));
-    if (!got) return InvalidArgumentError("the stream closed before its header");
-    if (!first.has_header()) {
-      return InvalidArgumentError(
-          fmt::format("data before the header: the first message is {}; it must be the header",
-                      FirstMessageName(first)));
-    }
-    const bool simplify = kind_ == JobKind::kSimplify;
-    const v1::JobHeader& header = first.header();
-    if (header.options_case() == (simplify ? v1::JobHeader::kRefine : v1::JobHeader::kSimplify)) {
-      return InvalidArgumentError(simplify ? "header: refine options sent to Simplify"
-                                           : "header: simplify options sent to Refine");
-    }
-    return std::move(*first.mutable_header());
   }
 
   // Simplify reads positions only.

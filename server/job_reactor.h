@@ -10,10 +10,9 @@
 
 #include "pcm/v1/point_cloud.grpc.pb.h"
 #include "server/service.h"
+#include "server/stream_source.h"
 
 namespace pcm::server {
-
-enum class JobKind { kSimplify, kRefine };
 
 // Checks the token, admits the job (or finishes the call with UNAUTHENTICATED,
 // RESOURCE_EXHAUSTED or UNAVAILABLE before reading anything) and starts it. The

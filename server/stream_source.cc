@@ -1,5 +1,6 @@
 #include "server/stream_source.h"
 
+#include <string>
 #include <utility>
 
 #include <fmt/format.h>
@@ -15,7 +16,38 @@ StreamSourceOptions Delivering(StreamSourceOptions options) {
   return options;
 }
 
+std::string FirstMessageName(const v1::JobRequest& request) {
+  switch (request.kind_case()) {
+    case v1::JobRequest::kChunk:
+      return "a point chunk";
+    case v1::JobRequest::kPcmz:
+      return "a .pcmz piece";
+    case v1::JobRequest::kEnd:
+      return "the end marker";
+    default:
+      return "an empty message";
+  }
+}
+
 }  // namespace
+
+Result<v1::JobHeader> ReadJobHeader(RequestReader& reader, JobKind kind) {
+  v1::JobRequest first;
+  PCM_ASSIGN_OR_RETURN(const bool got, reader.Read(&first));
+  if (!got) return InvalidArgumentError("the stream closed before its header");
+  if (!first.has_header()) {
+    return InvalidArgumentError(
+        fmt::format("data before the header: the first message is {}; it must be the header",
+                    FirstMessageName(first)));
+  }
+  const bool simplify = kind == JobKind::kSimplify;
+  const v1::JobHeader& header = first.header();
+  if (header.options_case() == (simplify ? v1::JobHeader::kRefine : v1::JobHeader::kSimplify)) {
+    return InvalidArgumentError(simplify ? "header: refine options sent to Simplify"
+                                         : "header: simplify options sent to Refine");
+  }
+  return std::move(*first.mutable_header());
+}
 
 Result<StreamSourceOptions> CloudSourceOptions(const v1::CloudHeader& cloud, uint64_t max_points,
                                                std::string_view field) {

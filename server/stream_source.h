@@ -25,6 +25,13 @@ class MessageReader {
 };
 using RequestReader = MessageReader<v1::JobRequest>;
 
+enum class JobKind { kSimplify, kRefine };
+
+// The first message of a Simplify or Refine stream, which must be the header with options for
+// `kind` (or none, for the defaults). INVALID_ARGUMENT when the stream closes first, another
+// message comes first, or the options are the other kind's; the reader's errors as they are.
+Result<v1::JobHeader> ReadJobHeader(RequestReader& reader, JobKind kind);
+
 struct StreamSourceOptions {
   CloudInfo info;                          // format and point count from the header
   Attributes declared;                     // planes every chunk carries (from the header)
