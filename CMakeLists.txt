@@ -12,6 +12,16 @@ endif()
 option(PCM_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(PCM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(PCM_WERROR "Treat warnings as errors" OFF)
+option(PCM_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; implies PCM_SANITIZE)" OFF)
+if(PCM_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "PCM_FUZZ needs clang (-DCMAKE_CXX_COMPILER=clang++), not "
+                        "${CMAKE_CXX_COMPILER_ID}")
+  endif()
+  set(PCM_SANITIZE ON)
+  # Coverage for the fuzzer in every library; only the fuzz targets link libFuzzer's main.
+  add_compile_options(-fsanitize=fuzzer-no-link -gline-tables-only)
+endif()
 
 add_compile_options(-Wall -Wextra)
 if(PCM_WERROR)

@@ -10,6 +10,7 @@ packages=(
   libgtest-dev libgmock-dev libdraco-dev
   libgrpc++-dev libprotobuf-dev protobuf-compiler protobuf-compiler-grpc
   openssl python3 python3-yaml
+  clang libclang-rt-14-dev
 )
 
 missing=()

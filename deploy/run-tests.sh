@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Set-up command 2: installs what is missing, builds everything with warnings as errors, runs the
-# whole test suite, then the core tests once more under AddressSanitizer and UBSan.
+# whole test suite, then the core tests once more under AddressSanitizer and UBSan, then every fuzz
+# target for 60 s.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ./deploy/install-deps.sh
@@ -18,3 +19,7 @@ cmake --build build-asan --target base_test codec_test io_test octree_test tiles
 # rest does not.
 export GTEST_FILTER='-*RateSweepLandsWithinOnePoint*:*RoundTripTest.*:EdgeQualityTest.*:CompareTest.*AtOneMillionPoints:TiledRefineJobTest.HundredsOfTiles*'
 ctest --test-dir build-asan -R "$core_tests" --output-on-failure -j 2
+
+# libFuzzer, with ASan and UBSan under clang: every target 60 s from its seeds, two at a time
+# (tests/fuzz/README.md). Exits 1 when one finds a crash, a leak, an OOM or a slow unit.
+tests/fuzz/run.sh 60

@@ -1,0 +1,84 @@
+// Every input checked in for a fuzz target, through the target's own entry point: the seeds
+// (tests/fuzz/corpus/<target>/) are inputs the product reads, so each must succeed, and the inputs
+// that once crashed a target (tests/fuzz/regressions/<target>/) must end with a clean error, which
+// their file name names (for example "huge-count.INVALID_ARGUMENT"); "<name>.OK" for one that must
+// be read.
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "tests/fuzz/stream_targets.h"
+#include "tests/fuzz/targets.h"
+
+namespace pcm::fuzz {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::vector<Target> AllTargets() {
+  std::vector<Target> all(FileTargets().begin(), FileTargets().end());
+  all.insert(all.end(), StreamTargets().begin(), StreamTargets().end());
+  return all;
+}
+
+std::vector<fs::path> FilesIn(const fs::path& dir) {
+  std::vector<fs::path> files;
+  if (!fs::is_directory(dir)) return files;
+  for (const fs::directory_entry& entry : fs::directory_iterator(dir)) {
+    if (entry.is_regular_file()) files.push_back(entry.path());
+  }
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
+std::vector<uint8_t> Contents(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+class FuzzRegressionTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    Result<ScratchDir> made = ScratchDir::Create();
+    ASSERT_TRUE(made.ok()) << made.status().ToString();
+    scratch_.emplace(std::move(made.value()));
+  }
+  std::optional<ScratchDir> scratch_;
+};
+
+TEST_F(FuzzRegressionTest, EveryTargetHasASeedCorpus) {
+  for (const Target& target : AllTargets()) {
+    EXPECT_FALSE(FilesIn(fs::path(PCM_FUZZ_DIR) / "corpus" / target.name).empty()) << target.name;
+  }
+}
+
+TEST_F(FuzzRegressionTest, SeedsSucceed) {
+  for (const Target& target : AllTargets()) {
+    for (const fs::path& file : FilesIn(fs::path(PCM_FUZZ_DIR) / "corpus" / target.name)) {
+      SCOPED_TRACE(file.string());
+      const std::vector<uint8_t> input = Contents(file);
+      const Status status = target.run(input, *scratch_);
+      EXPECT_TRUE(status.ok()) << status.ToString();
+    }
+  }
+}
+
+TEST_F(FuzzRegressionTest, CrashersEndWithTheirCleanError) {
+  for (const Target& target : AllTargets()) {
+    for (const fs::path& file : FilesIn(fs::path(PCM_FUZZ_DIR) / "regressions" / target.name)) {
+      SCOPED_TRACE(file.string());
+      const std::vector<uint8_t> input = Contents(file);
+      const Status status = target.run(input, *scratch_);
+      const std::string expected = file.extension().string().substr(1);
+      EXPECT_EQ(StatusCodeName(status.code()), expected) << status.ToString();
+    }
+  }
+}
+
+}  // namespace
+}  // namespace pcm::fuzz

@@ -1,0 +1,158 @@
+#include "tests/fuzz/targets.h"
+
+#include <stdlib.h>
+
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <memory>
+
+#include "core/io/mesh_file.h"
+#include "core/io/pcmz_file.h"
+#include "core/io/point_file.h"
+#include "core/pipeline/refine_job.h"
+
+namespace pcm::fuzz {
+namespace {
+
+Result<std::string> WriteInput(Bytes input, const ScratchDir& scratch, std::string_view name) {
+  const std::string path = (scratch.path() / name).string();
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out.write(reinterpret_cast<const char*>(input.data()),
+            static_cast<std::streamsize>(input.size()));
+  out.close();
+  if (!out) return InternalError("cannot write the input file " + path);
+  return path;
+}
+
+// What every reader promises of a chunk it delivers: the attributes it announced, and finite
+// positions; and of an error: a message.
+void CheckChunk(const PointBatch& chunk, const CloudInfo& info) {
+  Require(chunk.attributes() == info.attributes, "a chunk carries the attributes info() names");
+  for (const Vec3f& p : chunk.positions()) {
+    Require(std::isfinite(p.x()) && std::isfinite(p.y()) && std::isfinite(p.z()),
+            "a reader delivers finite coordinates");
+  }
+}
+
+Status Drain(PointSource& source) {
+  for (;;) {
+    PCM_ASSIGN_OR_RETURN(PointBatch chunk, source.Next());
+    if (chunk.empty()) return Status::Ok();
+    CheckChunk(chunk, source.info());
+  }
+}
+
+Status ReadPointFileUnchecked(Bytes input, const ScratchDir& scratch, std::string_view extension) {
+  PCM_ASSIGN_OR_RETURN(const std::string path,
+                       WriteInput(input, scratch, "input" + std::string(extension)));
+  PCM_ASSIGN_OR_RETURN(std::unique_ptr<PointSource> source, OpenPointFile(path));
+  return Drain(*source);
+}
+
+Status DecodePcmzUnchecked(Bytes input, const ScratchDir& scratch) {
+  PCM_ASSIGN_OR_RETURN(const std::string path, WriteInput(input, scratch, "input.pcmz"));
+  PCM_ASSIGN_OR_RETURN(std::unique_ptr<PcmzFileSource> source, OpenPcmzFile(path));
+  (void)OriginalPointsIn(source->header().comments);
+  return Drain(*source);
+}
+
+Status ReadMeshUnchecked(Bytes input, const ScratchDir& scratch) {
+  PCM_ASSIGN_OR_RETURN(const std::string path, WriteInput(input, scratch, "mesh.off"));
+  PCM_ASSIGN_OR_RETURN(const TriangleMesh mesh, ReadMesh(path));
+  Require(!mesh.faces.empty(), "a mesh read has faces");
+  for (const auto& face : mesh.faces) {
+    for (const uint32_t v : face) Require(v < mesh.vertices.size(), "face indices are in range");
+  }
+  return Status::Ok();
+}
+
+Status RefineUnchecked(Bytes input, const ScratchDir& scratch) {
+  PCM_ASSIGN_OR_RETURN(const std::string path, WriteInput(input, scratch, "input.ply"));
+  PCM_ASSIGN_OR_RETURN(std::unique_ptr<PointSource> source, OpenPointFile(path));
+  RefineOptions options;
+  if (HeaderValue(source->info().comments, "original_points")) {
+    options.rate = 1;
+  } else {
+    options.factor = 2;
+  }
+  EngineOptions engine;
+  engine.work_dir = scratch.path();
+  engine.max_output_points = kMaxRefineOutput;
+  const std::string output = (scratch.path() / "output.ply").string();
+  const SinkFactory sink = [&](const OutputHeader& header) {
+    return OpenPlyWriter(
+        output,
+        PlyWriteOptions{{.normals = true, .features = true}, header.comments, header.origin});
+  };
+  PCM_ASSIGN_OR_RETURN(const std::optional<uint64_t> target,
+                       PlannedRefineTarget(options, source->info()));
+  (void)target;
+  PCM_ASSIGN_OR_RETURN(const RefineJobSummary summary,
+                       RunRefineJob(*source, sink, options, JobContext{.threads = 1}, engine));
+  Require(summary.stats.output_points <= kMaxRefineOutput, "a job writes no more than its limit");
+  return Status::Ok();
+}
+
+}  // namespace
+
+void Require(bool holds, const char* promise) {
+  if (holds) return;
+  std::fprintf(stderr, "fuzz: broken promise: %s\n", promise);
+  std::abort();
+}
+
+Status Checked(Status status) {
+  Require(status.ok() || !status.message().empty(), "an error says what went wrong");
+  return status;
+}
+
+Result<ScratchDir> ScratchDir::Create() {
+  const char* tmp = std::getenv("TMPDIR");
+  std::string path =
+      std::string(tmp != nullptr && *tmp != '\0' ? tmp : "/tmp") + "/pcm-fuzz-XXXXXX";
+  if (mkdtemp(path.data()) == nullptr) {
+    return FailedPreconditionError("cannot make " + path + ": " + std::strerror(errno));
+  }
+  return ScratchDir(path);
+}
+
+ScratchDir::~ScratchDir() {
+  if (path_.empty()) return;
+  std::error_code ignored;
+  std::filesystem::remove_all(path_, ignored);
+}
+
+Status ReadPointFile(Bytes input, const ScratchDir& scratch, std::string_view extension) {
+  return Checked(ReadPointFileUnchecked(input, scratch, extension));
+}
+Status ReadPlyPoints(Bytes input, const ScratchDir& scratch) {
+  return ReadPointFile(input, scratch, ".ply");
+}
+Status ReadXyzPoints(Bytes input, const ScratchDir& scratch) {
+  return ReadPointFile(input, scratch, ".xyz");
+}
+Status ReadOffPoints(Bytes input, const ScratchDir& scratch) {
+  return ReadPointFile(input, scratch, ".off");
+}
+Status DecodePcmz(Bytes input, const ScratchDir& scratch) {
+  return Checked(DecodePcmzUnchecked(input, scratch));
+}
+Status ReadMeshFile(Bytes input, const ScratchDir& scratch) {
+  return Checked(ReadMeshUnchecked(input, scratch));
+}
+Status RefineCompactCloud(Bytes input, const ScratchDir& scratch) {
+  return Checked(RefineUnchecked(input, scratch));
+}
+
+std::span<const Target> FileTargets() {
+  static constexpr Target kTargets[] = {
+      {"ply", ReadPlyPoints}, {"xyz", ReadXyzPoints}, {"off", ReadOffPoints},
+      {"pcmz", DecodePcmz},   {"mesh", ReadMeshFile}, {"refine", RefineCompactCloud},
+  };
+  return kTargets;
+}
+
+}  // namespace pcm::fuzz
