@@ -120,14 +120,28 @@ ServeChild::~ServeChild() {
   close(stdout_fd_);
 }
 
-Result<uint64_t> ServeChild::ResidentBytes() const {
+Result<uint64_t> ServeChild::StatusBytes(const std::string& field) const {
   const std::string path = fmt::format("/proc/{}/status", pid_);
   std::ifstream status(path);
   std::string line;
   while (std::getline(status, line)) {
-    if (line.rfind("VmRSS:", 0) == 0) return std::stoull(line.substr(6)) * 1024;  // in kB
+    if (line.rfind(field + ":", 0) == 0) {
+      return std::strtoull(line.c_str() + field.size() + 1, nullptr, 10) * 1024;  // in kB
+    }
   }
-  return NotFoundError(path + ": no VmRSS line (has the server exited?)");
+  return NotFoundError(fmt::format("{}: no {} line (has the server exited?)", path, field));
+}
+
+Result<uint64_t> ServeChild::ResidentBytes() const { return StatusBytes("VmRSS"); }
+
+Result<uint64_t> ServeChild::PeakResidentBytes() {
+  PCM_ASSIGN_OR_RETURN(const uint64_t peak, StatusBytes("VmHWM"));
+  const std::string path = fmt::format("/proc/{}/clear_refs", pid_);
+  std::ofstream clear_refs(path);
+  clear_refs << "5";
+  clear_refs.close();
+  if (!clear_refs) return PermissionDeniedError(path + ": cannot reset the peak (VmHWM)");
+  return peak;
 }
 
 Result<size_t> ServeChild::OpenDescriptors() const {

@@ -31,6 +31,9 @@ class ServeChild {
 
   // VmRSS of /proc/PID/status, in bytes.
   Result<uint64_t> ResidentBytes() const;
+  // VmHWM, the most resident at once since the child started or the last call, in bytes; then
+  // resets it (writes 5 to /proc/PID/clear_refs). A peak no sample can miss.
+  Result<uint64_t> PeakResidentBytes();
   // Entries of /proc/PID/fd.
   Result<size_t> OpenDescriptors() const;
 
@@ -41,6 +44,8 @@ class ServeChild {
  private:
   ServeChild(pid_t pid, int stdout_fd) : pid_(pid), stdout_fd_(stdout_fd) {}
   Status ReadAddress(double seconds, const std::string& log_file);
+  // The "FIELD: N kB" line of /proc/PID/status, in bytes.
+  Result<uint64_t> StatusBytes(const std::string& field) const;
 
   pid_t pid_;
   int stdout_fd_;  // kept open for the child's life, so a later line cannot raise SIGPIPE

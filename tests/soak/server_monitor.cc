@@ -1,11 +1,12 @@
 #include "tests/soak/server_monitor.h"
 
 #include <cmath>
+#include <optional>
 
 namespace pcm::soak {
 
-ServerMonitor::ServerMonitor(const ServeChild& server, double sample_every,
-                             std::function<void(double, const RssSample&)> report_minute)
+ServerMonitor::ServerMonitor(ServeChild& server, double sample_every,
+                             std::function<void(const RssSample&, const MinutePeak&)> report_minute)
     : server_(server),
       sample_every_(sample_every),
       report_minute_(std::move(report_minute)),
@@ -25,8 +26,13 @@ std::vector<RssSample> ServerMonitor::Samples() const {
   return samples_;
 }
 
+std::vector<MinutePeak> ServerMonitor::MinutePeaks() const {
+  std::lock_guard lock(mu_);
+  return peaks_;
+}
+
 void ServerMonitor::Run() {
-  int minutes_reported = 0;
+  int minutes_done = 0;
   for (int tick = 0;; ++tick) {
     const auto next = start_ + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
                                    std::chrono::duration<double>(sample_every_ * tick));
@@ -37,14 +43,20 @@ void ServerMonitor::Run() {
     const Result<uint64_t> rss = server_.ResidentBytes();
     if (!rss.ok()) continue;
     const RssSample sample{sample_every_ * tick, *rss};
+    std::optional<MinutePeak> peak;
+    if (tick == 0) {
+      (void)server_.PeakResidentBytes();  // the server's start-up's peak, not the run's
+    } else if (sample.seconds >= 60.0 * (minutes_done + 1)) {
+      minutes_done = static_cast<int>(std::floor(sample.seconds / 60));
+      const Result<uint64_t> bytes = server_.PeakResidentBytes();
+      if (bytes.ok()) peak = MinutePeak{minutes_done, *bytes};
+    }
     {
       std::lock_guard lock(mu_);
       samples_.push_back(sample);
+      if (peak) peaks_.push_back(*peak);
     }
-    if (sample.seconds >= 60.0 * (minutes_reported + 1)) {
-      minutes_reported = static_cast<int>(std::floor(sample.seconds / 60));
-      report_minute_(sample.seconds, sample);
-    }
+    if (peak) report_minute_(sample, *peak);
   }
 }
 

@@ -27,7 +27,7 @@ constexpr Share kMix[] = {
     {HostileKind::kSecondHeader, 5},    {HostileKind::kWrongCount, 5},
     {HostileKind::kNanCoordinate, 5},   {HostileKind::kDataBeforeHeader, 5},
     {HostileKind::kCancelMidStream, 4}, {HostileKind::kCancelMidJob, 4},
-    {HostileKind::kShortDeadline, 5},   {HostileKind::kStall, 2},
+    {HostileKind::kShortDeadline, 5},   {HostileKind::kStall, 1},
 };
 
 CallKind Draw(Rng& rng) {

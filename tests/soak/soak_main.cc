@@ -117,17 +117,20 @@ int RunSoak(const SoakFlags& flags, const client::StopSignals& stop) {
                   .stop = stop.cancelled()};
   {
     ServerMonitor monitor(serve, flags.sample_every_seconds,
-                          [&](double seconds, const RssSample& sample) {
-                            PrintMinute(seconds, tally.Total(), sample, serve.OpenDescriptors());
+                          [&](const RssSample& sample, const MinutePeak& peak) {
+                            PrintMinute(tally.Total(), sample, peak, serve.OpenDescriptors());
                           });
     RunClients(plan, *jobs, tally);
     report.rss = monitor.Samples();
+    report.peaks = monitor.MinutePeaks();
   }
   report.wall_seconds = std::chrono::duration<double>(Clock::now() - start).count();
 
   Settle(serve, work_dir, report.fds_first, 15);
   report.fds_last = DescriptorsOf(serve);
   report.files_left = EntriesUnder(work_dir);
+  const Result<uint64_t> rss_idle = serve.ResidentBytes();
+  report.rss_idle = rss_idle.ok() ? *rss_idle : 0;
   const Result<int> exit_code = serve.Terminate(15);
   report.server_exit_status = exit_code.status();
   report.server_exit_code = exit_code.ok() ? *exit_code : -1;

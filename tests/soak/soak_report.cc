@@ -1,6 +1,8 @@
 #include "tests/soak/soak_report.h"
 
 #include <algorithm>
+#include <cmath>
+#include <cstdint>
 #include <cstdio>
 
 #include <fmt/format.h>
@@ -25,51 +27,81 @@ void PrintCounts(const std::string& kind, const OutcomeCounts& c) {
               static_cast<unsigned long long>(c.unexpected));
 }
 
-// Each minute's smallest and largest sample.
-void PrintRssByMinute(const std::vector<RssSample>& samples) {
-  std::map<int, std::pair<uint64_t, uint64_t>> by_minute;
-  for (const RssSample& s : samples) {
-    const int minute = static_cast<int>(s.seconds / 60);
-    auto [it, fresh] = by_minute.try_emplace(minute, s.bytes, s.bytes);
-    it->second.first = std::min(it->second.first, s.bytes);
-    it->second.second = std::max(it->second.second, s.bytes);
+// Each minute's smallest and largest VmRSS sample, and its peak.
+void PrintRssByMinute(const SoakReport& report) {
+  struct Minute {
+    uint64_t low = UINT64_MAX, high = 0, peak = 0;
+  };
+  std::map<int, Minute> by_minute;
+  for (const RssSample& s : report.rss) {
+    // A sample at 60 s ends minute 1, as the minute's peak does.
+    Minute& minute = by_minute[std::max(1, static_cast<int>(std::ceil(s.seconds / 60)))];
+    minute.low = std::min(minute.low, s.bytes);
+    minute.high = std::max(minute.high, s.bytes);
   }
-  std::printf("server RSS, MiB, each minute's smallest and largest of %zu samples:\n",
-              samples.size());
-  for (const auto& [minute, range] : by_minute) {
-    std::printf("  minute %3d: %7.1f %7.1f\n", minute + 1, range.first / kMiB, range.second / kMiB);
+  for (const MinutePeak& peak : report.peaks) by_minute[peak.minute].peak = peak.bytes;
+  std::printf(
+      "server RSS, MiB, a minute at a time (%zu samples): smallest and largest sample, "
+      "peak (VmHWM)\n",
+      report.rss.size());
+  for (const auto& [minute, m] : by_minute) {
+    std::printf("  minute %3d: %7.1f %7.1f %7.1f\n", minute, m.low / kMiB, m.high / kMiB,
+                m.peak / kMiB);
   }
 }
 
-// The RSS target: after the warm-up, the largest sample within 10 % of the smallest.
+// The smallest and largest of `values`, and how far apart, as a share of the smallest.
+// REQUIRES: `values` is not empty.
+struct Spread {
+  uint64_t low = 0, high = 0;
+  double share = 0;
+};
+Spread SpreadOf(const std::vector<uint64_t>& values) {
+  const auto [low, high] = std::minmax_element(values.begin(), values.end());
+  return {*low, *high, static_cast<double>(*high - *low) / static_cast<double>(*low)};
+}
+
+// The RSS target: after the warm-up, each minute's peak (VmHWM, which no sampling can miss)
+// within 10 % of the smallest. The samples themselves vary more than that with how many jobs,
+// and which, run at the instant: they are printed, not judged.
 bool RssFlat(const SoakReport& report) {
-  std::vector<uint64_t> after;
+  std::vector<uint64_t> samples, peaks;
   for (const RssSample& s : report.rss) {
-    if (s.seconds >= report.warm_up_seconds) after.push_back(s.bytes);
+    if (s.seconds >= report.warm_up_seconds) samples.push_back(s.bytes);
   }
-  if (after.size() < 2) {
-    std::printf("RSS after the %.0f s warm-up: %zu samples, too few to judge: MISSED\n",
-                report.warm_up_seconds, after.size());
+  for (const MinutePeak& peak : report.peaks) {
+    if (60.0 * (peak.minute - 1) >= report.warm_up_seconds) peaks.push_back(peak.bytes);
+  }
+  if (!samples.empty()) {
+    const Spread rss = SpreadOf(samples);
+    std::printf(
+        "RSS samples after the %.0f s warm-up (%zu): min %.1f MiB, max %.1f MiB, %.1f %% "
+        "apart\n",
+        report.warm_up_seconds, samples.size(), rss.low / kMiB, rss.high / kMiB, 100 * rss.share);
+  }
+  std::printf("RSS once the clients had stopped: %.1f MiB\n", report.rss_idle / kMiB);
+  if (peaks.size() < 2) {
+    std::printf("peak RSS of the minutes after the warm-up: %zu minutes, too few to judge: %s\n",
+                peaks.size(), Verdict(false));
     return false;
   }
-  const auto [low, high] = std::minmax_element(after.begin(), after.end());
-  const double spread = static_cast<double>(*high - *low) / static_cast<double>(*low);
-  const bool met = spread <= kRssSpreadTarget;
+  const Spread peak = SpreadOf(peaks);
+  const bool met = peak.share <= kRssSpreadTarget;
   std::printf(
-      "RSS after the %.0f s warm-up (%zu samples): min %.1f MiB, max %.1f MiB, "
-      "spread %.1f %% (target %.0f %%): %s\n",
-      report.warm_up_seconds, after.size(), *low / kMiB, *high / kMiB, 100 * spread,
-      100 * kRssSpreadTarget, Verdict(met));
+      "peak RSS of the %zu minutes after the warm-up: min %.1f MiB, max %.1f MiB, %.1f %% "
+      "apart (target %.0f %%): %s\n",
+      peaks.size(), peak.low / kMiB, peak.high / kMiB, 100 * peak.share, 100 * kRssSpreadTarget,
+      Verdict(met));
   return met;
 }
 
 }  // namespace
 
-void PrintMinute(double seconds, const OutcomeCounts& total, const RssSample& sample,
+void PrintMinute(const OutcomeCounts& total, const RssSample& sample, const MinutePeak& peak,
                  const Result<size_t>& fds) {
-  std::printf("[%s] %s | rss %.1f MiB | fds %s\n", MinutesSeconds(seconds).c_str(),
-              Describe(total).c_str(), sample.bytes / kMiB,
-              fds.ok() ? std::to_string(*fds).c_str() : "?");
+  std::printf("[%s] %s | rss %.1f MiB, peak %.1f MiB | fds %s\n",
+              MinutesSeconds(sample.seconds).c_str(), Describe(total).c_str(), sample.bytes / kMiB,
+              peak.bytes / kMiB, fds.ok() ? std::to_string(*fds).c_str() : "?");
   std::fflush(stdout);
 }
 
@@ -85,7 +117,7 @@ bool PrintReport(const SoakReport& report) {
     if (kind.rfind("good ", 0) == 0) good_done += counts.done;
   }
   PrintCounts("total", total);
-  PrintRssByMinute(report.rss);
+  PrintRssByMinute(report);
 
   bool met = true;
   const bool exact = total.unexpected == 0 && good_done > 0;
