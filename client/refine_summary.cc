@@ -35,6 +35,7 @@ nlohmann::json RefineJson(const RefineJobSummary& summary) {
         {"refine", s.seconds},
         {"write", summary.seconds_write},
         {"total", summary.seconds_total}}},
+      {"outliers", summary.outliers},
       {"tiles", summary.tiles},
       {"peak_disk_bytes", summary.peak_disk_bytes},
       {"output_points_per_second",
@@ -47,6 +48,7 @@ std::string RefineText(const RefineJobSummary& summary) {
   std::string text =
       fmt::format("  points         {} in, {} out (target {})\n", Grouped(s.input_points),
                   Grouped(s.output_points), Grouped(s.target_points));
+  text += OutlierLine(summary.outliers);
   for (size_t r = 0; r < s.rounds.size(); ++r) {
     text += fmt::format("  round {}        {} points, {} spokes, {} added\n", r + 1,
                         Grouped(s.rounds[r].points_before), Grouped(s.rounds[r].candidates),

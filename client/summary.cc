@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 
 #include "core/base/byte_size.h"
+#include "core/tiles/outlier_fence.h"
 
 namespace pcm::client {
 
@@ -43,6 +44,7 @@ nlohmann::json SummaryJson(const SimplifyJobSummary& summary) {
       {"fell_through_thresholds", s.leaves_by_rule[static_cast<int>(ClassRule::kNearest)]},
       {"special_merged", s.special_merged},
       {"points_by_feature", points_by_feature},
+      {"outliers", summary.outliers},
       {"tiles", summary.tiles},
       {"peak_disk_bytes", summary.peak_disk_bytes},
       {"seconds",
@@ -57,6 +59,14 @@ nlohmann::json SummaryJson(const SimplifyJobSummary& summary) {
   };
 }
 
+std::string OutlierLine(uint64_t outliers) {
+  if (outliers == 0) return "";
+  return fmt::format(
+      "  outliers       {} set aside, more than {:g} times the bulk's size from it (not in the "
+      "input points)\n",
+      Grouped(outliers), kFenceReach);
+}
+
 std::string SummaryText(const SimplifyJobSummary& summary) {
   const SimplifyStats& s = summary.stats;
   auto leaves = [&](LeafClass c) { return Grouped(s.leaves_by_class[static_cast<int>(c)]); };
@@ -64,6 +74,7 @@ std::string SummaryText(const SimplifyJobSummary& summary) {
   auto tagged = [&](Feature f) { return Grouped(s.points_by_feature[static_cast<int>(f)]); };
   std::string text;
   text += fmt::format("  input points   {} ({})\n", Grouped(s.input_points), summary.input_format);
+  text += OutlierLine(summary.outliers);
   text += fmt::format("  output points  {}\n", Grouped(s.output_points));
   text += fmt::format("  rate           requested {:.2f} %, achieved {:.2f} %\n",
                       100 * s.requested_rate, 100 * s.achieved_rate);

@@ -13,4 +13,7 @@ namespace pcm::client {
 nlohmann::json SummaryJson(const SimplifyJobSummary& summary);
 std::string SummaryText(const SimplifyJobSummary& summary);
 
+// The summaries' line on outliers set aside (core/tiles/outlier_fence.h); "" for none.
+std::string OutlierLine(uint64_t outliers);
+
 }  // namespace pcm::client

@@ -22,8 +22,9 @@ pcm_library(pcm_io SOURCES io/file_reader.cc io/format_detect.cc io/io_errors.cc
             DEPS pcm_codec FastFloat::fast_float Threads::Threads)
 pcm_library(pcm_octree SOURCES octree/node_key.cc octree/octree.cc octree/octree_build.cc
             DEPS pcm_geometry TBB::tbb)
-pcm_library(pcm_tiles SOURCES tiles/spill_file.cc tiles/tile_files.cc tiles/tile_flow.cc
-            tiles/tile_passes.cc tiles/tile_plan.cc tiles/tile_set.cc tiles/tile_storage.cc
+pcm_library(pcm_tiles SOURCES tiles/outlier_fence.cc tiles/spill_file.cc tiles/tile_files.cc
+            tiles/tile_flow.cc tiles/tile_passes.cc tiles/tile_plan.cc tiles/tile_set.cc
+            tiles/tile_storage.cc
             DEPS pcm_octree TBB::tbb)
 if(PCM_SANITIZE)
   # oneTBB 2021.8's flow graph casts a task after its destructor ran (_flow_graph_impl.h), which

@@ -229,6 +229,7 @@ v1::SimplifySummary ToProto(const SimplifyJobSummary& summary) {
   t->set_first_output(summary.seconds_first_output);
   out.set_tiles(summary.tiles);
   out.set_peak_disk_bytes(summary.peak_disk_bytes);
+  out.set_outliers(summary.outliers);
   return out;
 }
 
@@ -262,6 +263,7 @@ SimplifyJobSummary FromProto(const v1::SimplifySummary& in) {
   out.seconds_first_output = t.first_output();
   out.tiles = std::max<uint64_t>(1, in.tiles());
   out.peak_disk_bytes = in.peak_disk_bytes();
+  out.outliers = in.outliers();
   return out;
 }
 
@@ -328,6 +330,7 @@ v1::RefineSummary ToProto(const RefineJobSummary& summary) {
   t->set_total(summary.seconds_total);
   out.set_tiles(summary.tiles);
   out.set_peak_disk_bytes(summary.peak_disk_bytes);
+  out.set_outliers(summary.outliers);
   return out;
 }
 
@@ -355,6 +358,7 @@ RefineJobSummary FromProto(const v1::RefineSummary& in) {
   out.seconds_total = in.seconds().total();
   out.tiles = std::max<uint64_t>(1, in.tiles());
   out.peak_disk_bytes = in.peak_disk_bytes();
+  out.outliers = in.outliers();
   return out;
 }
 

@@ -223,11 +223,14 @@ Result<RefineStats> RefineInTiles(PointSource& source, const RefineOptions& opti
   tiling.in_memory_points = std::max(plan.in_memory_points, plan.tile_budget);
   tiling.distribute_buffer_bytes = plan.distribute_buffer_bytes;
   tiling.attributes = Attributes{.normals = true, .features = true};
-  tiling.margin = 1e-3;     // refinement's round cube (RefineRoundTiled)
+  tiling.margin = 1e-3;  // refinement's round cube (RefineRoundTiled)
+  tiling.set_aside_outliers = true;
   ReadAhead ahead(source);  // parsed on a thread of its own while the tiler spills it
   pipeline_internal::UnitNormalCheck checked(ahead, refine_internal::kUnitNormalTolerance);
   PCM_ASSIGN_OR_RETURN(TileSet input, BuildTileSet(checked, storage, tiling, context));
   summary.seconds_read = SecondsSince(start);
+  summary.outliers = input.outliers();
+  tiling.set_aside_outliers = false;  // the cuts after this one are of points already fenced
   const uint64_t input_points = input.points();
   PCM_ASSIGN_OR_RETURN(const uint64_t target, RefineTarget(options, input_points));
   PCM_RETURN_IF_ERROR(CheckOutputLimit(engine, target));

@@ -17,7 +17,8 @@ namespace pcm {
 struct RefineJobSummary {
   RefineStats stats;
   std::string input_format;
-  size_t tiles = 1;  // the most tiles a round was cut into; 1 when refined whole in memory
+  uint64_t outliers = 0;  // input points set aside (core/tiles/outlier_fence.h)
+  size_t tiles = 1;       // the most tiles a round was cut into; 1 when refined whole in memory
   uint64_t peak_disk_bytes = 0;  // about the most the job's files held at once
   double seconds_read = 0;
   double seconds_write = 0;

@@ -93,11 +93,13 @@ Result<SimplifyJobSummary> RunSimplifyJob(PointSource& source, const SinkFactory
     tiling.in_memory_points = plan.in_memory_points;
     tiling.distribute_buffer_bytes = plan.distribute_buffer_bytes;
     tiling.margin = options.octree.margin;
+    tiling.set_aside_outliers = true;
     // Positions only: simplification computes its own normals. The input is parsed on a thread
     // of its own while the tiler spills it.
     ReadAhead ahead(source);
     PCM_ASSIGN_OR_RETURN(TileSet set, BuildTileSet(ahead, *storage, tiling, context));
     summary.seconds_read = SecondsSince(start);
+    summary.outliers = set.outliers();
     summary.tiles = set.tiles();
     summary.peak_disk_bytes = set.peak_bytes_on_disk();
     start = Clock::now();

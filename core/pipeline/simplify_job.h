@@ -19,6 +19,7 @@ namespace pcm {
 struct SimplifyJobSummary {
   SimplifyStats stats;
   std::string input_format;
+  uint64_t outliers = 0;            // input points set aside (core/tiles/outlier_fence.h)
   uint64_t tiles = 1;               // tiles the engine cut the cloud into
   uint64_t peak_disk_bytes = 0;     // the most its files held at once
   double seconds_read = 0;          // the input read, and spilled and cut into tiles when large

@@ -15,6 +15,7 @@
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 
+#include "core/tiles/outlier_fence.h"
 #include "core/tiles/spill_file.h"
 #include "core/tiles/tile_records.h"
 
@@ -69,6 +70,7 @@ class TileSetBuilder {
     const Attributes& has = source.info().attributes;
     set_.attributes_ = Attributes{.normals = options.attributes.normals && has.normals,
                                   .features = options.attributes.features && has.features};
+    if (options.set_aside_outliers) histogram_.emplace();
   }
 
   Result<TileSet> Build() {
@@ -91,6 +93,10 @@ class TileSetBuilder {
       set_.box_ = known_box_;
     }
     PCM_RETURN_IF_ERROR(CheckCloud());
+    if (const std::optional<Fence> fence = FenceExcludingSome()) {
+      fence_ = fence;
+      PCM_RETURN_IF_ERROR(MeasureInside(runs));
+    }
     set_.info_ = source_.info();
     set_.root_ = options_.RootAround(set_.box_);
     PCM_ASSIGN_OR_RETURN(set_.plan_, Partition(runs));
@@ -122,7 +128,34 @@ class TileSetBuilder {
     }
     set_.box_.Extend(BoundingBox(chunk->positions()));
     set_.points_ += chunk->size();
+    if (histogram_) histogram_->Add(chunk->positions());
     return chunk;
+  }
+
+  // The fence of the cloud's bulk when options ask for one and some point lies outside it.
+  // REQUIRES: CheckCloud() passed (finite positions).
+  std::optional<Fence> FenceExcludingSome() const {
+    if (!histogram_) return std::nullopt;
+    const std::optional<Fence> fence = histogram_->FenceOfBulk();
+    if (!fence || (fence->Contains(set_.box_.min) && fence->Contains(set_.box_.max))) {
+      return std::nullopt;
+    }
+    return fence;
+  }
+
+  // The count and box of the runs' points inside fence_, which ForEachChunk keeps.
+  Status MeasureInside(std::span<const SpillFile* const> runs) {
+    const uint64_t all = set_.points_;
+    set_.points_ = 0;
+    set_.box_ = Box3f();
+    PCM_RETURN_IF_ERROR(ForEachChunk(runs, Phase::kPartition, "setting aside outliers",
+                                     [&](const SpillFile&, const PointBatch& chunk, uint64_t) {
+                                       set_.points_ += chunk.size();
+                                       set_.box_.Extend(BoundingBox(chunk.positions()));
+                                       return Status::Ok();
+                                     }));
+    set_.outliers_ = all - set_.points_;
+    return Status::Ok();
   }
 
   // Reads chunks into memory while the cloud fits one tile: true when the source ended so.
@@ -159,6 +192,11 @@ class TileSetBuilder {
   Result<TileSet> InMemory(const Throttle& progress) {
     progress.Finish(set_.points_);
     PCM_RETURN_IF_ERROR(CheckCloud());
+    if (const std::optional<Fence> fence = FenceExcludingSome()) {
+      set_.outliers_ = RemoveOutside(*fence, held_);
+      set_.points_ = held_.size();
+      set_.box_ = BoundingBox(held_.positions());
+    }
     set_.info_ = source_.info();
     set_.root_ = options_.RootAround(set_.box_);
     set_.plan_.count_level = 0;
@@ -195,7 +233,8 @@ class TileSetBuilder {
   }
 
   // Calls visit(run, chunk, first) for the runs' points in chunks of options_.chunk_points, run
-  // after run; `first` counts points over all runs.
+  // after run; `first` counts points over all runs. Points outside fence_ (when set) are left
+  // out of the chunks.
   template <typename Visit>
   Status ForEachChunk(std::span<const SpillFile* const> runs, Phase phase, const char* doing,
                       Visit&& visit) {
@@ -206,13 +245,14 @@ class TileSetBuilder {
     std::vector<uint8_t> staging;
     uint64_t before = 0;  // points of the runs before this one
     for (const SpillFile* run : runs) {
-      for (uint64_t first = 0; first < run->points(); first += chunk.size()) {
+      size_t n = 0;
+      for (uint64_t first = 0; first < run->points(); first += n) {
         if (context_.IsCancelled()) {
           return CancelledError(std::string("job cancelled while ") + doing);
         }
-        const size_t n =
-            static_cast<size_t>(std::min<uint64_t>(options_.chunk_points, run->points() - first));
+        n = static_cast<size_t>(std::min<uint64_t>(options_.chunk_points, run->points() - first));
         PCM_RETURN_IF_ERROR(run->ReadBack(first, n, chunk, staging));
+        if (fence_) RemoveOutside(*fence_, chunk);
         PCM_RETURN_IF_ERROR(visit(*run, chunk, before + first));
         progress.Update(before + first + n);
       }
@@ -281,6 +321,8 @@ class TileSetBuilder {
   PointBatch held_;     // the fast path's points
   PointBatch pending_;  // the chunk that did not fit
   uint64_t chunks_ = 0;
+  std::optional<CoordinateHistogram> histogram_;  // of the source's points, to fence outliers
+  std::optional<Fence> fence_;                    // set when some point lies outside it
   std::vector<const SpillFile*> runs_;  // BuildTileSetFromRuns: the source's runs, and their box
   Box3f known_box_;
 

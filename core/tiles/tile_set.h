@@ -50,6 +50,10 @@ struct TileSetOptions {
   // The root cube moved down by this on every axis and grown as much (refinement's shifted
   // rounds, core/refine/refine_round.h); >= 0.
   double root_shift = 0;
+  // Sets aside the points outside the fence of the cloud's bulk (core/tiles/outlier_fence.h):
+  // the tiles, points() and box() are then those of the other points, exactly as if the outliers
+  // had never been in the source, and outliers() counts them. For a job's input.
+  bool set_aside_outliers = false;
   // Cube::Around(box, margin), shifted.
   Cube RootAround(const Box3f& box) const {
     Cube cube = Cube::Around(box, margin);
@@ -76,8 +80,11 @@ class TileSet {
   const CloudInfo& info() const { return info_; }
   // The planes the tiles carry: options' attributes that the source has.
   const Attributes& attributes() const { return attributes_; }
+  // Points in the tiles (outliers not counted), and their box.
   uint64_t points() const { return points_; }
   const Box3f& box() const { return box_; }
+  // Points of the source set aside as outliers (TileSetOptions::set_aside_outliers).
+  uint64_t outliers() const { return outliers_; }
   // Tiles in Morton order; a cloud in memory has one, the root node.
   const TilePlan& plan() const { return plan_; }
   size_t tiles() const { return plan_.tiles.size(); }
@@ -103,6 +110,7 @@ class TileSet {
   CloudInfo info_;
   Attributes attributes_;
   uint64_t points_ = 0;
+  uint64_t outliers_ = 0;
   Box3f box_;
   TilePlan plan_;
   std::optional<PointBatch> in_memory_;  // the cloud while in_memory() and not yet Read
@@ -128,6 +136,7 @@ Result<TileSet> BuildTileSet(PointSource& source, TileStorage& storage,
 
 // As BuildTileSet for a cloud already in finished spill runs (a refinement round's output) whose
 // bounding box is known: partitioned and distributed from the runs, without spilling it again.
+// The runs' cloud is taken whole (options.set_aside_outliers is ignored).
 // `info` is what the runs' source reports (its origin). The runs must carry options.attributes'
 // planes and outlive the call.
 Result<TileSet> BuildTileSetFromRuns(std::vector<const SpillFile*> runs, const Box3f& box,

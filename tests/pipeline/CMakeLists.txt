@@ -1,3 +1,3 @@
-pcm_test(pipeline_test SOURCES simplify_job_test.cc tile_keeper_test.cc tiled_job_test.cc
-         tiled_refine_job_test.cc
+pcm_test(pipeline_test SOURCES outlier_job_test.cc simplify_job_test.cc tile_keeper_test.cc
+         tiled_job_test.cc tiled_refine_job_test.cc
          DEPS pcm_pipeline)

@@ -100,6 +100,7 @@ TEST(WireTest, OptionsAndSummaryRoundTrip) {
   summary.stats.points_by_feature = {15, 16, 17};
   summary.stats.seconds_analyze = 0.5;
   summary.seconds_total = 2.5;
+  summary.outliers = 3;
   const SimplifyJobSummary copy = FromProto(ToProto(summary));
   EXPECT_EQ(copy.input_format, summary.input_format);
   EXPECT_EQ(copy.stats.shortfall, "why");
@@ -110,6 +111,10 @@ TEST(WireTest, OptionsAndSummaryRoundTrip) {
   EXPECT_EQ(copy.stats.points_by_feature, summary.stats.points_by_feature);
   EXPECT_EQ(copy.stats.seconds_analyze, 0.5);
   EXPECT_EQ(copy.seconds_total, 2.5);
+  EXPECT_EQ(copy.outliers, 3u);
+  RefineJobSummary refined;
+  refined.outliers = 2;
+  EXPECT_EQ(FromProto(ToProto(refined)).outliers, 2u);
 }
 
 TEST(WireTest, StatusCodesMapOneToOne) {

@@ -213,6 +213,50 @@ TEST(TileSetTest, OnePointOverTheBudgetIsTiled) {
   EXPECT_EQ(dir.EntryCount(), 0u);
 }
 
+// Far outliers set aside: the tiles, count and box those of the cloud without them, point for
+// point, in memory and spilled; asked for only (the default keeps every point).
+TEST(TileSetTest, OutliersSetAsideLeaveTheTilesOfTheCloudWithoutThem) {
+  const PointBatch& cloud = Fandisk(20'000);
+  PointBatch with(cloud.attributes());
+  for (size_t i = 0; i < cloud.size(); ++i) {
+    if (i == 5'000) with.Append(Vec3f(0, 0, 1e7f));
+    if (i == 9'000) with.Append(Vec3f(-3e8f, 0, 0));
+    with.AppendFrom(cloud, i);
+  }
+  ScratchDir dir, clean_dir;
+  auto storage = LocalTileStorage();
+  for (const uint64_t budget : {uint64_t{30'000}, uint64_t{1'000}}) {
+    TileSetOptions options = Options(dir, budget);
+    options.set_aside_outliers = true;
+    BatchSource source(with, 4'000);
+    Result<TileSet> set = BuildTileSet(source, *storage, options, JobContext{});
+    options.work_dir = clean_dir.path();
+    BatchSource clean_source(cloud, 4'000);
+    Result<TileSet> clean = BuildTileSet(clean_source, *storage, options, JobContext{});
+    ASSERT_TRUE(clean.ok() && set.ok()) << set.status().ToString();
+    EXPECT_EQ(set->in_memory(), budget > with.size()) << budget;
+    EXPECT_EQ(clean->outliers(), 0u);
+    EXPECT_EQ(set->outliers(), 2u);
+    EXPECT_EQ(set->points(), cloud.size());
+    EXPECT_EQ(set->box().min, clean->box().min);
+    EXPECT_EQ(set->box().max, clean->box().max);
+    ASSERT_EQ(set->tiles(), clean->tiles());
+    const std::vector<PointBatch> tiles = ReadTiles(*set), clean_tiles = ReadTiles(*clean);
+    for (size_t t = 0; t < tiles.size(); ++t) {
+      ASSERT_EQ(set->plan().tiles[t].key, clean->plan().tiles[t].key) << "tile " << t;
+      ASSERT_EQ(tiles[t].size(), clean_tiles[t].size()) << "tile " << t;
+      for (size_t i = 0; i < tiles[t].size(); ++i) {
+        ASSERT_EQ(tiles[t].positions()[i], clean_tiles[t].positions()[i]) << "tile " << t;
+      }
+    }
+  }
+  BatchSource source(with, 4'000);
+  Result<TileSet> kept = BuildTileSet(source, *storage, Options(dir, 1'000), JobContext{});
+  ASSERT_TRUE(kept.ok()) << kept.status().ToString();
+  EXPECT_EQ(kept->outliers(), 0u);
+  EXPECT_EQ(kept->points(), with.size());
+}
+
 struct TiledRun {
   TilePlan plan;
   std::vector<PointBatch> tiles;
