@@ -27,14 +27,15 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
+// The command line; main() says what each flag means.
 struct SoakFlags {
   double minutes = 30;
   int clients = 8;
   uint64_t seed = 1;
-  int max_jobs = 4;
-  double idle_timeout_seconds = 5;
-  double warm_up_seconds = 60;
-  double sample_every_seconds = 10;
+  int max_jobs = 4;                  // few enough that 8 clients fill the server
+  double idle_timeout_seconds = 5;   // short enough that stalls come and go within a run
+  double warm_up_seconds = 60;       // the allocator's arenas and gRPC's pools fill up first
+  double sample_every_seconds = 10;  // VmRSS; the peak (VmHWM) is taken once a minute
   std::string pcm_net = PCM_NET_BINARY;
   std::string server_log;  // empty: in the run's temporary directory, removed with it
 };
