@@ -45,8 +45,8 @@ Status RefineRoundOnce(PointBatch& cloud, double& leaf_side, uint64_t needed,
                        octree,
                        0,
                        static_cast<uint32_t>(octree.leaves().size())};
-  const refine_internal::RoundFans fans = refine_internal::BuildRoundFans(view, options.fan);
-  if (context.IsCancelled()) return CancelledError("refine cancelled while building fans");
+  PCM_ASSIGN_OR_RETURN(const refine_internal::RoundFans fans,
+                       refine_internal::BuildRoundFans(view, options.fan, context));
 
   const uint64_t spokes = fans.spokes();
   std::vector<uint8_t> keep;
@@ -60,9 +60,10 @@ Status RefineRoundOnce(PointBatch& cloud, double& leaf_side, uint64_t needed,
   cloud.Resize(before + added);
   assert(cloud.positions().data() == view.positions.data());
   const auto features = cloud.features().subspan(before);
-  moved_sum += refine_internal::MakeRoundPoints(view, fans, keep, cloud.positions().subspan(before),
-                                                cloud.normals().subspan(before), features);
-  if (context.IsCancelled()) return CancelledError("refine cancelled while adding points");
+  PCM_ASSIGN_OR_RETURN(const double moved, refine_internal::MakeRoundPoints(
+                                               view, fans, keep, cloud.positions().subspan(before),
+                                               cloud.normals().subspan(before), features, context));
+  moved_sum += moved;
   stats.rounds.push_back({before, spokes, added});
   for (const Feature f : features) ++stats.added_by_feature[static_cast<int>(f)];
   return Status::Ok();

@@ -7,6 +7,7 @@
 #include <limits>
 #include <numbers>
 #include <optional>
+#include <string>
 
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
@@ -31,14 +32,19 @@ constexpr float kMinNormalAgreement = 0.8f;  // cos 37°: the fitted normal agai
 
 bool IsSharp(Feature f) { return f != Feature::kFlat; }
 
-// Runs body(leaf begin, leaf end) over fixed chunks of leaves, in parallel; results that depend
-// on the chunking only through fixed chunk bounds stay independent of the thread count.
+// Runs body(chunk, leaf begin, leaf end) over fixed chunks of leaves, in parallel; results that
+// depend on the chunking only through fixed chunk bounds stay independent of the thread count.
+// Once the context is cancelled the chunks not yet started are skipped, and so is the result:
+// CANCELLED naming `doing`.
 template <typename Body>
-void ForLeafChunks(size_t leaves, Body body) {
+Status ForLeafChunks(size_t leaves, const JobContext& context, const char* doing, Body body) {
   const size_t chunks = (leaves + kChunkLeaves - 1) / kChunkLeaves;
   tbb::parallel_for(size_t{0}, chunks, [&](size_t c) {
+    if (context.IsCancelled()) return;
     body(c, c * kChunkLeaves, std::min(leaves, (c + 1) * kChunkLeaves));
   });
+  if (context.IsCancelled()) return CancelledError(std::string("refine cancelled while ") + doing);
+  return Status::Ok();
 }
 
 // Whether the fan of `c` takes the new point on its spoke to `p`: each undirected spoke once,
@@ -304,7 +310,8 @@ uint32_t RoundView::EndOwnPoint() const {
   return last.begin + last.count;
 }
 
-RoundFans BuildRoundFans(const RoundView& view, const FanOptions& options) {
+Result<RoundFans> BuildRoundFans(const RoundView& view, const FanOptions& options,
+                                 const JobContext& context) {
   const auto leaves = view.tree.leaves();
   const Cloud cloud = CloudOf(view);
   RoundFans out;
@@ -319,24 +326,26 @@ RoundFans BuildRoundFans(const RoundView& view, const FanOptions& options) {
   tbb::enumerable_thread_specific<Scratch> scratches([&] {
     return Scratch{{}, {}, FanBuilder(options), {}};
   });
-  ForLeafChunks(to_fan.size(), [&](size_t, size_t begin, size_t end) {
-    Scratch& s = scratches.local();
-    for (size_t k = begin; k < end; ++k) {
-      // A fan's candidates: its leaf's points and the adjacent leaves'.
-      const uint32_t i = to_fan[k];
-      s.candidates.clear();
-      auto add = [&](const Leaf& l) {
-        for (uint32_t p = l.begin; p < l.begin + l.count; ++p) s.candidates.push_back(p);
-      };
-      add(leaves[i]);
-      view.tree.Adjacent(i, s.adjacent);
-      for (const uint32_t j : s.adjacent) add(leaves[j]);
-      for (uint32_t c = leaves[i].begin; c < leaves[i].begin + leaves[i].count; ++c) {
-        out.fans[c] = s.builder.Build(c, view.positions, view.normals, view.features, s.candidates);
-        out.surfaces[c] = FitAround(cloud, c, s.builder.nearest(), s.fit_points);
-      }
-    }
-  });
+  PCM_RETURN_IF_ERROR(
+      ForLeafChunks(to_fan.size(), context, "building fans", [&](size_t, size_t begin, size_t end) {
+        Scratch& s = scratches.local();
+        for (size_t k = begin; k < end; ++k) {
+          // A fan's candidates: its leaf's points and the adjacent leaves'.
+          const uint32_t i = to_fan[k];
+          s.candidates.clear();
+          auto add = [&](const Leaf& l) {
+            for (uint32_t p = l.begin; p < l.begin + l.count; ++p) s.candidates.push_back(p);
+          };
+          add(leaves[i]);
+          view.tree.Adjacent(i, s.adjacent);
+          for (const uint32_t j : s.adjacent) add(leaves[j]);
+          for (uint32_t c = leaves[i].begin; c < leaves[i].begin + leaves[i].count; ++c) {
+            out.fans[c] =
+                s.builder.Build(c, view.positions, view.normals, view.features, s.candidates);
+            out.surfaces[c] = FitAround(cloud, c, s.builder.nearest(), s.fit_points);
+          }
+        }
+      }));
 
   const uint32_t first = view.FirstOwnPoint(), end = view.EndOwnPoint();
   out.first_spoke.assign(end - first + 1, 0);
@@ -388,9 +397,10 @@ std::vector<uint8_t> KeptSpokes(std::span<const float> lengths, const SpokeCut& 
   return keep;
 }
 
-double MakeRoundPoints(const RoundView& view, const RoundFans& fans, std::span<const uint8_t> keep,
-                       std::span<Vec3f> positions, std::span<Vec3f> normals,
-                       std::span<Feature> features, std::span<float> moved_each) {
+Result<double> MakeRoundPoints(const RoundView& view, const RoundFans& fans,
+                               std::span<const uint8_t> keep, std::span<Vec3f> positions,
+                               std::span<Vec3f> normals, std::span<Feature> features,
+                               const JobContext& context, std::span<float> moved_each) {
   const Cloud cloud = CloudOf(view);
   const auto leaves = view.tree.leaves();
   const uint32_t first = view.FirstOwnPoint();
@@ -404,26 +414,27 @@ double MakeRoundPoints(const RoundView& view, const RoundFans& fans, std::span<c
   }
   const size_t own = view.own_end - view.own_begin;
   std::vector<double> moved((own + kChunkLeaves - 1) / kChunkLeaves, 0.0);
-  ForLeafChunks(own, [&](size_t chunk, size_t begin, size_t end) {
-    SpokeMaker maker(cloud, all, fans.surfaces);
-    for (size_t i = view.own_begin + begin; i < view.own_begin + end; ++i) {
-      for (uint32_t c = leaves[i].begin; c < leaves[i].begin + leaves[i].count; ++c) {
-        uint64_t e = fans.first_spoke[c - first];
-        for (int k = 0; k < all[c].size; ++k) {
-          if (!MakesSpoke(c, all[c].ring[k], all)) continue;
-          const uint64_t spoke = e++;
-          if (!keep.empty() && !keep[spoke]) continue;
-          const NewPoint made = maker.Make(c, k);
-          const uint64_t at = keep.empty() ? spoke : slot[spoke];
-          positions[at] = made.position;
-          normals[at] = made.normal;
-          features[at] = made.feature;
-          if (!moved_each.empty()) moved_each[at] = made.moved;
-          moved[chunk] += made.moved;
+  PCM_RETURN_IF_ERROR(
+      ForLeafChunks(own, context, "adding points", [&](size_t chunk, size_t begin, size_t end) {
+        SpokeMaker maker(cloud, all, fans.surfaces);
+        for (size_t i = view.own_begin + begin; i < view.own_begin + end; ++i) {
+          for (uint32_t c = leaves[i].begin; c < leaves[i].begin + leaves[i].count; ++c) {
+            uint64_t e = fans.first_spoke[c - first];
+            for (int k = 0; k < all[c].size; ++k) {
+              if (!MakesSpoke(c, all[c].ring[k], all)) continue;
+              const uint64_t spoke = e++;
+              if (!keep.empty() && !keep[spoke]) continue;
+              const NewPoint made = maker.Make(c, k);
+              const uint64_t at = keep.empty() ? spoke : slot[spoke];
+              positions[at] = made.position;
+              normals[at] = made.normal;
+              features[at] = made.feature;
+              if (!moved_each.empty()) moved_each[at] = made.moved;
+              moved[chunk] += made.moved;
+            }
+          }
         }
-      }
-    }
-  });
+      }));
   double sum = 0;
   for (const double m : moved) sum += m;
   return sum;

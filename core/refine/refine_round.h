@@ -9,6 +9,7 @@
 #include <span>
 #include <vector>
 
+#include "core/base/job_context.h"
 #include "core/base/status.h"
 #include "core/geometry/box.h"
 #include "core/geometry/point_batch.h"
@@ -64,8 +65,11 @@ struct RoundFans {
   uint64_t spokes() const { return first_spoke.back(); }
 };
 
-// In parallel; the result does not depend on the number of threads.
-RoundFans BuildRoundFans(const RoundView& view, const FanOptions& options);
+// In parallel; the result does not depend on the number of threads. CANCELLED as soon as each
+// thread has finished the chunk of leaves it was on when the context asks (a round of millions
+// of points takes seconds: a job must stop well before).
+Result<RoundFans> BuildRoundFans(const RoundView& view, const FanOptions& options,
+                                 const JobContext& context = {});
 
 // Every own spoke's length, in spoke order.
 std::vector<float> SpokeLengths(const RoundView& view, const RoundFans& fans);
@@ -84,10 +88,12 @@ std::vector<uint8_t> KeptSpokes(std::span<const float> lengths, const SpokeCut& 
 // Writes the new point of every own spoke (of each spoke e with keep[e] when `keep` is not
 // empty), in spoke order, into the output spans, which hold exactly that many points, and when
 // `moved_each` is not empty how far projection moved each. Returns the sum of those distances.
-// In parallel, independent of the threads.
-double MakeRoundPoints(const RoundView& view, const RoundFans& fans, std::span<const uint8_t> keep,
-                       std::span<Vec3f> positions, std::span<Vec3f> normals,
-                       std::span<Feature> features, std::span<float> moved_each = {});
+// In parallel, independent of the threads. CANCELLED as BuildRoundFans, the spans then
+// partly written.
+Result<double> MakeRoundPoints(const RoundView& view, const RoundFans& fans,
+                               std::span<const uint8_t> keep, std::span<Vec3f> positions,
+                               std::span<Vec3f> normals, std::span<Feature> features,
+                               const JobContext& context = {}, std::span<float> moved_each = {});
 
 // The cube of a round: around the round's box and, after the first round, shifted down by 0.4 of
 // the previous round's typical leaf side and grown as much, so no point falls outside.

@@ -175,14 +175,16 @@ Result<TiledRound> RefineRoundTiled(CloudTiles& tiles, uint64_t needed,
         n, run.max_in_flight, context, Phase::kAnalyze, "refine", [&](size_t t) -> Status {
           PCM_ASSIGN_OR_RETURN(const TileWork work, WorkFor(t, leaves, store));
           const RoundView view = work.View();
-          const RoundFans fans = refine_internal::BuildRoundFans(view, options.fan);
+          PCM_ASSIGN_OR_RETURN(const RoundFans fans,
+                               refine_internal::BuildRoundFans(view, options.fan, context));
           spokes[t] = fans.spokes();
           RoundStore::Made made;
           made.points.Resize(spokes[t]);
           made.moved.resize(spokes[t]);
-          moved[t] = refine_internal::MakeRoundPoints(view, fans, {}, made.points.positions(),
-                                                      made.points.normals(), made.points.features(),
-                                                      made.moved);
+          PCM_ASSIGN_OR_RETURN(moved[t],
+                               refine_internal::MakeRoundPoints(
+                                   view, fans, {}, made.points.positions(), made.points.normals(),
+                                   made.points.features(), context, made.moved));
           PCM_RETURN_IF_ERROR(store.PutLengths(t, refine_internal::SpokeLengths(view, fans)));
           return store.PutMade(t, std::move(made));
         }));
@@ -198,7 +200,8 @@ Result<TiledRound> RefineRoundTiled(CloudTiles& tiles, uint64_t needed,
   auto make = [&](size_t t) -> Result<PointBatch> {
     PCM_ASSIGN_OR_RETURN(const TileWork work, WorkFor(t, leaves, store));
     const RoundView view = work.View();
-    const RoundFans fans = refine_internal::BuildRoundFans(view, options.fan);
+    PCM_ASSIGN_OR_RETURN(const RoundFans fans,
+                         refine_internal::BuildRoundFans(view, options.fan, context));
     spokes[t] = fans.spokes();
     const uint32_t first = view.FirstOwnPoint(), end = view.EndOwnPoint();
     const size_t own = end - first;
@@ -208,9 +211,10 @@ Result<TiledRound> RefineRoundTiled(CloudTiles& tiles, uint64_t needed,
               out.positions().begin());
     std::copy(view.normals.begin() + first, view.normals.begin() + end, out.normals().begin());
     std::copy(view.features.begin() + first, view.features.begin() + end, out.features().begin());
-    moved[t] =
-        refine_internal::MakeRoundPoints(view, fans, {}, out.positions().subspan(own),
-                                         out.normals().subspan(own), out.features().subspan(own));
+    PCM_ASSIGN_OR_RETURN(
+        moved[t], refine_internal::MakeRoundPoints(view, fans, {}, out.positions().subspan(own),
+                                                   out.normals().subspan(own),
+                                                   out.features().subspan(own), context));
     return out;
   };
   auto take = [&](size_t t) -> Result<PointBatch> {

@@ -1,4 +1,6 @@
 // Refinement on analytic shapes, its options and its refusals.
+#include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <random>
 
@@ -7,6 +9,7 @@
 
 #include "core/base/point_limits.h"
 #include "core/refine/refine.h"
+#include "core/refine/refine_round.h"
 
 namespace pcm {
 namespace {
@@ -75,6 +78,43 @@ TEST(RefineTest, TargetsAreMetAndTheResultDoesNotDependOnThreads) {
   ASSERT_TRUE(copy.ok());
   EXPECT_EQ(copy->points.size(), 5000u);
   EXPECT_TRUE(copy->stats.rounds.empty());
+}
+
+// A round's fan and point phases take seconds at millions of points; a cancel is seen inside
+// them (between chunks of leaves), not only between phases.
+TEST(RefineTest, ARoundsPhasesStopWhenTheJobIsCancelled) {
+  PointBatch cloud = Sphere(20000, 4);
+  ASSERT_TRUE(refine_internal::PrepareCloud(cloud).ok());
+  const Octree tree =
+      Octree::Build(cloud, refine_internal::RoundCube(BoundingBox(cloud.positions()), 0),
+                    OctreeOptions{.leaf_capacity = 12});
+  const refine_internal::RoundView view{cloud.positions(),
+                                        cloud.normals(),
+                                        cloud.features(),
+                                        tree,
+                                        0,
+                                        static_cast<uint32_t>(tree.leaves().size())};
+  std::atomic<bool> cancelled{false};
+  JobContext context;
+  context.cancelled = &cancelled;
+  auto fans = refine_internal::BuildRoundFans(view, FanOptions{}, context);
+  ASSERT_TRUE(fans.ok()) << fans.status().ToString();
+  ASSERT_GT(fans->spokes(), cloud.size());
+  PointBatch made(Attributes{.normals = true, .features = true});
+  made.Resize(fans->spokes());
+  const Vec3f untouched(7, 7, 7);
+  std::fill(made.positions().begin(), made.positions().end(), untouched);
+
+  cancelled = true;
+  const auto stopped = refine_internal::BuildRoundFans(view, FanOptions{}, context);
+  EXPECT_EQ(stopped.status().code(), StatusCode::kCancelled);
+  EXPECT_NE(stopped.status().message().find("building fans"), std::string::npos);
+  const auto none = refine_internal::MakeRoundPoints(view, *fans, {}, made.positions(),
+                                                     made.normals(), made.features(), context);
+  EXPECT_EQ(none.status().code(), StatusCode::kCancelled);
+  EXPECT_NE(none.status().message().find("adding points"), std::string::npos);
+  // Nothing was made: every chunk was skipped.
+  for (const Vec3f& p : made.positions()) ASSERT_EQ(p, untouched);
 }
 
 TEST(RefineTest, BadInputIsRefusedWithTheReason) {
