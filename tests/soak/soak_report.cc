@@ -11,7 +11,7 @@ namespace pcm::soak {
 namespace {
 
 constexpr double kMiB = 1024.0 * 1024.0;
-constexpr double kRssSpreadTarget = 0.10;
+constexpr double kRssDriftTarget = 0.10;
 
 std::string MinutesSeconds(double seconds) {
   const int whole = static_cast<int>(seconds);
@@ -45,54 +45,72 @@ void PrintRssByMinute(const SoakReport& report) {
       "peak (VmHWM)\n",
       report.rss.size());
   for (const auto& [minute, m] : by_minute) {
-    std::printf("  minute %3d: %7.1f %7.1f %7.1f\n", minute, m.low / kMiB, m.high / kMiB,
-                m.peak / kMiB);
+    const std::string peak = m.peak > 0 ? fmt::format("{:7.1f}", m.peak / kMiB) : "      -";
+    std::printf("  minute %3d: %7.1f %7.1f %s\n", minute, m.low / kMiB, m.high / kMiB,
+                peak.c_str());
   }
 }
 
-// The smallest and largest of `values`, and how far apart, as a share of the smallest.
-// REQUIRES: `values` is not empty.
-struct Spread {
-  uint64_t low = 0, high = 0;
-  double share = 0;
+// Points (seconds, bytes): their smallest and largest value, and the rise of their least-squares
+// line from the first point's time to the last's, as a share of their mean. REQUIRES: two points
+// at different times.
+struct Trend {
+  double low = 0, high = 0, mean = 0;
+  double rise_share = 0;
 };
-Spread SpreadOf(const std::vector<uint64_t>& values) {
-  const auto [low, high] = std::minmax_element(values.begin(), values.end());
-  return {*low, *high, static_cast<double>(*high - *low) / static_cast<double>(*low)};
+Trend TrendOf(const std::vector<std::pair<double, double>>& points) {
+  double t_mean = 0, y_mean = 0;
+  Trend trend{points[0].second, points[0].second};
+  for (const auto& [t, y] : points) {
+    t_mean += t / static_cast<double>(points.size());
+    y_mean += y / static_cast<double>(points.size());
+    trend.low = std::min(trend.low, y);
+    trend.high = std::max(trend.high, y);
+  }
+  double covariance = 0, variance = 0;
+  for (const auto& [t, y] : points) {
+    covariance += (t - t_mean) * (y - y_mean);
+    variance += (t - t_mean) * (t - t_mean);
+  }
+  trend.mean = y_mean;
+  trend.rise_share = covariance / variance * (points.back().first - points.front().first) / y_mean;
+  return trend;
 }
 
-// The RSS target: after the warm-up, each minute's peak (VmHWM, which no sampling can miss)
-// within 10 % of the smallest. The samples themselves vary more than that with how many jobs,
-// and which, run at the instant: they are printed, not judged.
-bool RssFlat(const SoakReport& report) {
-  std::vector<uint64_t> samples, peaks;
-  for (const RssSample& s : report.rss) {
-    if (s.seconds >= report.warm_up_seconds) samples.push_back(s.bytes);
-  }
-  for (const MinutePeak& peak : report.peaks) {
-    if (60.0 * (peak.minute - 1) >= report.warm_up_seconds) peaks.push_back(peak.bytes);
-  }
-  if (!samples.empty()) {
-    const Spread rss = SpreadOf(samples);
-    std::printf(
-        "RSS samples after the %.0f s warm-up (%zu): min %.1f MiB, max %.1f MiB, %.1f %% "
-        "apart\n",
-        report.warm_up_seconds, samples.size(), rss.low / kMiB, rss.high / kMiB, 100 * rss.share);
-  }
-  std::printf("RSS once the clients had stopped: %.1f MiB\n", report.rss_idle / kMiB);
-  if (peaks.size() < 2) {
-    std::printf("peak RSS of the minutes after the warm-up: %zu minutes, too few to judge: %s\n",
-                peaks.size(), Verdict(false));
+// Prints `what`'s trend; true when its line rises (or falls) by at most the target.
+bool PrintTrend(const char* what, const std::vector<std::pair<double, double>>& points) {
+  if (points.size() < 2) {
+    std::printf("%s: %zu, too few to judge: %s\n", what, points.size(), Verdict(false));
     return false;
   }
-  const Spread peak = SpreadOf(peaks);
-  const bool met = peak.share <= kRssSpreadTarget;
+  const Trend trend = TrendOf(points);
+  const bool met = std::abs(trend.rise_share) <= kRssDriftTarget;
   std::printf(
-      "peak RSS of the %zu minutes after the warm-up: min %.1f MiB, max %.1f MiB, %.1f %% "
-      "apart (target %.0f %%): %s\n",
-      peaks.size(), peak.low / kMiB, peak.high / kMiB, 100 * peak.share, 100 * kRssSpreadTarget,
-      Verdict(met));
+      "%s (%zu): min %.1f MiB, max %.1f MiB, mean %.1f MiB; their line moves %+.1f %% of "
+      "the mean over the run (target: within %.0f %%): %s\n",
+      what, points.size(), trend.low / kMiB, trend.high / kMiB, trend.mean / kMiB,
+      100 * trend.rise_share, 100 * kRssDriftTarget, Verdict(met));
   return met;
+}
+
+// The RSS target, after the warm-up: neither the 10 s samples nor the minutes' peaks (VmHWM,
+// which no sampling can miss) climb by more than 10 % over the run, by their least-squares lines.
+// Their spread is printed, not judged: a sample, and a minute's peak, swing by more than that with
+// which jobs happen to run together (four Compares with a mesh, or four malformed streams).
+bool RssFlat(const SoakReport& report) {
+  std::vector<std::pair<double, double>> samples, peaks;
+  for (const RssSample& s : report.rss) {
+    if (s.seconds >= report.warm_up_seconds) samples.emplace_back(s.seconds, s.bytes);
+  }
+  for (const MinutePeak& peak : report.peaks) {
+    if (60.0 * (peak.minute - 1) >= report.warm_up_seconds) {
+      peaks.emplace_back(60.0 * peak.minute, peak.bytes);
+    }
+  }
+  std::printf("RSS once the clients had stopped: %.1f MiB\n", report.rss_idle / kMiB);
+  const bool samples_flat = PrintTrend("RSS samples after the warm-up", samples);
+  const bool peaks_flat = PrintTrend("peak RSS of the minutes after the warm-up", peaks);
+  return samples_flat && peaks_flat;
 }
 
 }  // namespace

@@ -17,7 +17,7 @@ struct SoakReport {
   std::vector<std::string> unexpected;  // the first few, as Tally keeps them
   std::vector<RssSample> rss;
   std::vector<MinutePeak> peaks;
-  double warm_up_seconds = 60;  // the minutes' peaks must stay within 10 % after this
+  double warm_up_seconds = 60;  // RSS must not climb by more than 10 % after this
   double wall_seconds = 0;      // the clients' run
   size_t fds_first = 0;         // the server's descriptors before the first call
   size_t fds_last = 0;          // and after the last, once settled
@@ -31,9 +31,9 @@ struct SoakReport {
 void PrintMinute(const OutcomeCounts& total, const RssSample& sample, const MinutePeak& peak,
                  const Result<size_t>& fds);
 
-// Prints the figures and each target (every good job exact, no unexpected outcome, the minutes'
-// peak RSS within 10 % after the warm-up, no descriptor or file left, the server's exit 0 at
-// SIGTERM); true when all are met.
+// Prints the figures and each target (every good job exact, no unexpected outcome, neither the
+// RSS samples nor the minutes' peaks climbing by more than 10 % after the warm-up, no descriptor or
+// file left, the server's exit 0 at SIGTERM); true when all are met.
 bool PrintReport(const SoakReport& report);
 
 }  // namespace pcm::soak
