@@ -381,9 +381,11 @@ Status ValidateSimplifyOptions(const SimplifyOptions& options) {
 
 LeafClasses ClassifyLeaves(const PointBatch& cloud, const Octree& octree,
                            const SimplifyOptions& options) {
-  const TileAnalysis analysis = AnalyzeTile(
-      TileView{cloud, octree, 0, static_cast<uint32_t>(octree.leaves().size()), NodeKey()},
-      options);
+  const TileAnalysis analysis =
+      AnalyzeTile(
+          TileView{cloud, octree, 0, static_cast<uint32_t>(octree.leaves().size()), NodeKey()},
+          options)
+          .value();  // never cancelled: no context
   LeafClasses classes;
   for (const LeafSummary& s : analysis.leaves.summaries) {
     classes.own.push_back(s.leaf_class);
@@ -448,13 +450,16 @@ Result<SimplifyStats> SimplifyTiled(SimplifyTiles& tiles, const SimplifyOptions&
         const auto own_leaves = static_cast<uint32_t>(sorted->leaves().size());
         TileAnalysis analysis;
         if (n == 1) {
-          analysis =
-              AnalyzeTile(TileView{sorted->points, sorted->tree, 0, own_leaves, index[t]}, options);
+          PCM_ASSIGN_OR_RETURN(
+              analysis, AnalyzeTile(TileView{sorted->points, sorted->tree, 0, own_leaves, index[t]},
+                                    options, context));
         } else {
           PCM_ASSIGN_OR_RETURN(const TileWithHalo halo,
                                GatherHalo(keeper, index, on_faces, t, *sorted, root));
-          analysis = AnalyzeTile(
-              TileView{halo.points, halo.tree, halo.own_begin, halo.own_end, index[t]}, options);
+          PCM_ASSIGN_OR_RETURN(
+              analysis,
+              AnalyzeTile(TileView{halo.points, halo.tree, halo.own_begin, halo.own_end, index[t]},
+                          options, context));
         }
         std::vector<LeafBudget> budgets =
             BudgetsOf(analysis.leaves.summaries, sorted->leaves(), options.keep);

@@ -61,6 +61,7 @@ bool IsFeature(LeafClass c) { return c == LeafClass::kCrease || c == LeafClass::
 struct Inputs {
   const TileView& view;
   const SimplifyOptions& options;
+  const JobContext& context;
   bool Own(uint32_t leaf) const { return leaf >= view.own_begin && leaf < view.own_end; }
 };
 
@@ -101,6 +102,7 @@ LeafTable AnalyzeLeaves(const Inputs& in, GeometryCollector& frames) {
   ResizeForWriting(table.centroids, leaves.size());
   ResizeForWriting(table.top_z, leaves.size());
   tbb::parallel_for(tbb::blocked_range<size_t>(0, leaves.size(), 256), [&](const auto& range) {
+    if (in.context.IsCancelled()) return;
     for (size_t i = range.begin(); i != range.end(); ++i) {
       const auto points = LeafPoints(in.view.cloud, leaves[i]);
       table.top_z[i] = TopZ(points);
@@ -160,11 +162,13 @@ LinkEnd EndOf(const LeafTable& table, const BlockOrientation& o, uint32_t leaf) 
 
 }  // namespace
 
-TileAnalysis AnalyzeTile(const TileView& view, const SimplifyOptions& options) {
-  const Inputs in{view, options};
+Result<TileAnalysis> AnalyzeTile(const TileView& view, const SimplifyOptions& options,
+                                 const JobContext& context) {
+  const Inputs in{view, options, context};
   const auto leaves = view.tree.leaves();
   GeometryCollector frames;
   LeafTable table = AnalyzeLeaves(in, frames);
+  if (context.IsCancelled()) return CancelledError("simplify cancelled while classifying leaves");
   LeafOrienter orienter(
       LeafFrames{table.normals, table.centroids, table.top_z},
       OrientationBlocks(leaves.subspan(view.own_begin, view.own_end - view.own_begin), view.key,
@@ -177,6 +181,7 @@ TileAnalysis AnalyzeTile(const TileView& view, const SimplifyOptions& options) {
   tbb::enumerable_thread_specific<Scratch> scratches;
   // Each block as soon as its special leaves are resolved: both read its adjacency.
   tbb::parallel_for(uint32_t{0}, orienter.blocks(), [&](uint32_t block) {
+    if (context.IsCancelled()) return;
     Scratch& scratch = scratches.local();
     const uint32_t begin = orienter.BlockBegin(block), end = orienter.BlockEnd(block);
     view.tree.AdjacentRange(begin, end, scratch.rows);
@@ -190,6 +195,7 @@ TileAnalysis AnalyzeTile(const TileView& view, const SimplifyOptions& options) {
     }
     orienter.OrientBlock(block, scratch.rows);
   });
+  if (context.IsCancelled()) return CancelledError("simplify cancelled while orienting leaves");
   frames.MoveInto(table);
   BlockOrientation orientation = std::move(orienter).Take();
 

@@ -9,6 +9,8 @@
 #include <limits>
 #include <vector>
 
+#include "core/base/job_context.h"
+#include "core/base/status.h"
 #include "core/features/classify.h"
 #include "core/geometry/point_batch.h"
 #include "core/octree/octree.h"
@@ -91,6 +93,9 @@ struct TileView {
   NodeKey key;  // the tile's node
 };
 
-TileAnalysis AnalyzeTile(const TileView& view, const SimplifyOptions& options);
+// CANCELLED, naming the step, as soon as each thread has finished the 256 leaves (or the block)
+// it was on when the context asks: one tile may be a whole cloud of millions of points.
+Result<TileAnalysis> AnalyzeTile(const TileView& view, const SimplifyOptions& options,
+                                 const JobContext& context = {});
 
 }  // namespace pcm::simplify_internal

@@ -1,5 +1,6 @@
 #include "core/simplify/simplify.h"
 
+#include <atomic>
 #include <cmath>
 #include <cstdio>
 
@@ -7,6 +8,7 @@
 #include <tbb/task_arena.h>
 
 #include "core/geometry/kd_tree.h"
+#include "core/simplify/tile_analysis.h"
 #include "tests/support/models.h"
 
 namespace pcm {
@@ -125,6 +127,26 @@ TEST(SimplifyTest, BadInputIsRefusedWithTheReason) {
   ASSERT_TRUE(over.ok());
   EXPECT_FALSE(over->stats.target_reached);
   EXPECT_EQ(over->stats.output_points, 10u);
+}
+
+// One tile may be a whole cloud of millions of points, whose analysis takes seconds: a cancel is
+// seen inside it, not only once it is done.
+TEST(SimplifyCancelTest, ATilesAnalysisStopsWhenTheJobIsCancelled) {
+  PointBatch cloud = testing::SampleModel("fandisk.off", 50'000, 7).samples.points.Clone();
+  const Octree tree = Octree::Build(cloud, OctreeOptions{});
+  const simplify_internal::TileView view{cloud, tree, 0,
+                                         static_cast<uint32_t>(tree.leaves().size()), NodeKey()};
+  std::atomic<bool> cancelled{false};
+  JobContext context;
+  context.cancelled = &cancelled;
+  const auto analysed = simplify_internal::AnalyzeTile(view, SimplifyOptions{}, context);
+  ASSERT_TRUE(analysed.ok()) << analysed.status().ToString();
+  EXPECT_EQ(analysed->leaves.summaries.size(), tree.leaves().size());
+  cancelled = true;
+  const auto stopped = simplify_internal::AnalyzeTile(view, SimplifyOptions{}, context);
+  EXPECT_EQ(stopped.status().code(), StatusCode::kCancelled);
+  EXPECT_NE(stopped.status().message().find("classifying leaves"), std::string::npos)
+      << stopped.status().message();
 }
 
 }  // namespace
