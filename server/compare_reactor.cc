@@ -8,6 +8,7 @@
 
 #include "core/compare/compare.h"
 #include "core/compare/compare_summary.h"
+#include "core/pipeline/engine.h"
 #include "server/compare_upload.h"
 #include "server/job_support.h"
 #include "server/read_ahead.h"
@@ -71,6 +72,15 @@ class CompareReactor final : public grpc::ServerReadReactor<v1::CompareRequest>,
   Status RunJob(Record& record) {
     CompareUpload upload(*this, env_.config->max_points_per_job);
     PCM_RETURN_IF_ERROR(upload.ReadHeader());
+    // The comparison runs in memory: declared clouds that cannot fit the job's share are
+    // refused before their room is reserved or a point read.
+    if (upload.declared_original() && upload.declared_test()) {
+      EngineOptions engine;
+      engine.memory_limit = JobMemoryLimit(*env_.config);
+      PCM_RETURN_IF_ERROR(
+          CheckComparisonFits(engine, *upload.declared_original(), *upload.declared_test())
+              .WithContext("header"));
+    }
     record.mode = CompareModeName(upload.options().mode);
     record.mesh_format = upload.mesh_format();
     PCM_ASSIGN_OR_RETURN(

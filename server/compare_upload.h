@@ -42,6 +42,9 @@ class CompareUpload {
   // After ReadHeader: the report's options and the mesh's format ("": no mesh).
   const CompareOptions& options() const { return options_; }
   const std::string& mesh_format() const { return mesh_format_; }
+  // After ReadHeader: the counts the header declared, if it did.
+  std::optional<uint64_t> declared_original() const { return original_options_.declared_count; }
+  std::optional<uint64_t> declared_test() const { return test_options_.declared_count; }
 
   // After ReadHeader: reads the rest. The mesh's pieces go to <work_dir>/mesh.<format>, which is
   // read when the first point chunk (or the end marker) comes. INVALID_ARGUMENT for a second

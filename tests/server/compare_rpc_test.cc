@@ -492,6 +492,24 @@ TEST_F(MalformedCompareTest, CallsOverMaxJobsAreRefused) {
   ExpectGoodCallSucceeds();
 }
 
+// A comparison runs in memory: clouds declared too large for the job's share of the server's
+// memory are refused at the header, before their room is reserved.
+TEST(CompareMemoryTest, DeclaredCloudsBeyondTheJobsMemoryAreRefusedAtTheHeader) {
+  server::ServiceConfig config;
+  config.memory_limit = uint64_t{1} << 30;
+  config.max_jobs = 2;  // 512 MiB a job: about 6.8 M points of comparison
+  TestServer server(config);
+  ExpectRefusal(SendCompare(server.address(), {Header(100'000'000, 100'000'000)}),
+                StatusCode::RESOURCE_EXHAUSTED,
+                "header: comparing 100000000 with 100000000 points in memory needs about", server);
+  SampledModel model = SampleModel("bunny.off", 2'000, 5);
+  const std::span<const Vec3f> points = model.samples.points.positions();
+  const grpc::Status fits = SendCompare(
+      server.address(),
+      {Header(2'000, 200), OriginalChunk(points), TestChunk(points.subspan(0, 200)), End()});
+  EXPECT_TRUE(fits.ok()) << fits.error_message();
+}
+
 TEST(CompareTokenTest, AWrongTokenIsUnauthenticatedBeforeAnythingIsRead) {
   ScratchDir dir;
   WriteFile(dir.File("token"), "s3cret-token\n");
