@@ -8,6 +8,7 @@
 #include <fstream>
 #include <iterator>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -57,27 +58,30 @@ TEST_F(FuzzRegressionTest, EveryTargetHasASeedCorpus) {
   }
 }
 
-TEST_F(FuzzRegressionTest, SeedsSucceed) {
+// Runs every checked-in input of `kind` ("corpus", "regressions") through its target, and `check`
+// on the status it ends with.
+template <typename Check>
+void ForEachInput(std::string_view kind, const ScratchDir& scratch, Check check) {
   for (const Target& target : AllTargets()) {
-    for (const fs::path& file : FilesIn(fs::path(PCM_FUZZ_DIR) / "corpus" / target.name)) {
+    for (const fs::path& file : FilesIn(fs::path(PCM_FUZZ_DIR) / kind / target.name)) {
       SCOPED_TRACE(file.string());
       const std::vector<uint8_t> input = Contents(file);
-      const Status status = target.run(input, *scratch_);
-      EXPECT_TRUE(status.ok()) << status.ToString();
+      check(file, Checked(target.run(input, scratch)));
     }
   }
 }
 
+TEST_F(FuzzRegressionTest, SeedsSucceed) {
+  ForEachInput("corpus", *scratch_, [](const fs::path&, const Status& status) {
+    EXPECT_TRUE(status.ok()) << status.ToString();
+  });
+}
+
 TEST_F(FuzzRegressionTest, CrashersEndWithTheirCleanError) {
-  for (const Target& target : AllTargets()) {
-    for (const fs::path& file : FilesIn(fs::path(PCM_FUZZ_DIR) / "regressions" / target.name)) {
-      SCOPED_TRACE(file.string());
-      const std::vector<uint8_t> input = Contents(file);
-      const Status status = target.run(input, *scratch_);
-      const std::string expected = file.extension().string().substr(1);
-      EXPECT_EQ(StatusCodeName(status.code()), expected) << status.ToString();
-    }
-  }
+  ForEachInput("regressions", *scratch_, [](const fs::path& file, const Status& status) {
+    EXPECT_EQ(StatusCodeName(status.code()), file.extension().string().substr(1))
+        << status.ToString();
+  });
 }
 
 }  // namespace

@@ -59,8 +59,10 @@ class DroppingWriter final : public server::ResponseWriter {
   Status Stopped() const override { return CancelledError("the call ended"); }
 };
 
+}  // namespace
+
 // What the job reactor's RunSimplify and RunRefine do once the header is in.
-Status RunJobUnchecked(Bytes input, const ScratchDir& scratch) {
+Status RunJobStream(Bytes input, const ScratchDir& scratch) {
   if (input.empty()) return InvalidArgumentError("no input");
   const server::JobKind kind =
       (input[0] & 1) != 0 ? server::JobKind::kRefine : server::JobKind::kSimplify;
@@ -78,27 +80,26 @@ Status RunJobUnchecked(Bytes input, const ScratchDir& scratch) {
   engine.max_output_points = kMaxStreamPoints;
   engine.work_dir = scratch.path();
   const JobContext context{.threads = 1};
-  if (kind == server::JobKind::kSimplify) {
-    PCM_ASSIGN_OR_RETURN(const SimplifyOptions options, wire::FromProto(header.simplify()));
+  // Opens the upload and runs the job on it, as the reactor does for either kind.
+  const auto run = [&](const auto& options, const auto& run_job) -> Status {
     PCM_ASSIGN_OR_RETURN(std::unique_ptr<server::UploadSource> source,
                          server::OpenUpload(reader, header, std::move(source_options)));
-    PCM_ASSIGN_OR_RETURN(const SimplifyJobSummary done,
-                         RunSimplifyJob(*source, sink, options, context, engine));
-    (void)wire::ToProto(done);
+    const auto done = run_job(*source, sink, options, context, engine);
+    if (!done.ok()) return done.status();
+    (void)wire::ToProto(done.value());
     return Status::Ok();
+  };
+  if (kind == server::JobKind::kSimplify) {
+    PCM_ASSIGN_OR_RETURN(const SimplifyOptions options, wire::FromProto(header.simplify()));
+    return run(options, RunSimplifyJob);
   }
   PCM_ASSIGN_OR_RETURN(const RefineOptions options, wire::FromProto(header.refine()));
   source_options.info.attributes = {.normals = true, .features = true};
-  PCM_ASSIGN_OR_RETURN(std::unique_ptr<server::UploadSource> source,
-                       server::OpenUpload(reader, header, std::move(source_options)));
-  PCM_ASSIGN_OR_RETURN(const RefineJobSummary done,
-                       RunRefineJob(*source, sink, options, context, engine));
-  (void)wire::ToProto(done);
-  return Status::Ok();
+  return run(options, RunRefineJob);
 }
 
 // What the compare reactor's RunJob does.
-Status RunCompareUnchecked(Bytes input, const ScratchDir& scratch) {
+Status RunCompareStream(Bytes input, const ScratchDir& scratch) {
   ByteMessages<v1::CompareRequest> reader(input);
   server::CompareUpload upload(reader, kMaxStreamPoints);
   PCM_RETURN_IF_ERROR(upload.ReadHeader());
@@ -113,16 +114,6 @@ Status RunCompareUnchecked(Bytes input, const ScratchDir& scratch) {
   (void)CompareJson(report).dump(2);
   (void)CompareText(report);
   return Status::Ok();
-}
-
-}  // namespace
-
-Status RunJobStream(Bytes input, const ScratchDir& scratch) {
-  return Checked(RunJobUnchecked(input, scratch));
-}
-
-Status RunCompareStream(Bytes input, const ScratchDir& scratch) {
-  return Checked(RunCompareUnchecked(input, scratch));
 }
 
 std::span<const Target> StreamTargets() {

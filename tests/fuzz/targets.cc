@@ -8,7 +8,9 @@
 #include <cstring>
 #include <fstream>
 #include <memory>
+#include <vector>
 
+#include "core/codec/crc32c.h"
 #include "core/io/mesh_file.h"
 #include "core/io/pcmz_file.h"
 #include "core/io/point_file.h"
@@ -45,21 +47,44 @@ Status Drain(PointSource& source) {
   }
 }
 
-Status ReadPointFileUnchecked(Bytes input, const ScratchDir& scratch, std::string_view extension) {
+// The input with the CRC of every whole frame made right (docs/pcmz-format.md "Frames"), so that
+// mutations reach the header's and the blocks' decoders instead of stopping at the checksum.
+std::vector<uint8_t> WithFrameCrcs(Bytes input) {
+  constexpr size_t kPreamble = 5;   // "PCMZ", the version
+  constexpr size_t kFrameHead = 5;  // the kind, the length
+  constexpr size_t kCrcBytes = 4;
+  std::vector<uint8_t> bytes(input.begin(), input.end());
+  uint64_t at = kPreamble;
+  while (at + kFrameHead <= bytes.size()) {
+    uint32_t length = 0;
+    for (size_t i = 0; i < 4; ++i) length |= uint32_t{bytes[at + 1 + i]} << (8 * i);
+    const uint64_t end = at + kFrameHead + length;
+    if (end + kCrcBytes > bytes.size()) break;
+    const uint32_t crc = Crc32c(std::span(bytes).subspan(at, kFrameHead + length));
+    for (size_t i = 0; i < 4; ++i) bytes[end + i] = static_cast<uint8_t>(crc >> (8 * i));
+    at = end + kCrcBytes;
+  }
+  return bytes;
+}
+
+}  // namespace
+
+Status ReadPointFile(Bytes input, const ScratchDir& scratch, std::string_view extension) {
   PCM_ASSIGN_OR_RETURN(const std::string path,
                        WriteInput(input, scratch, "input" + std::string(extension)));
   PCM_ASSIGN_OR_RETURN(std::unique_ptr<PointSource> source, OpenPointFile(path));
   return Drain(*source);
 }
 
-Status DecodePcmzUnchecked(Bytes input, const ScratchDir& scratch) {
-  PCM_ASSIGN_OR_RETURN(const std::string path, WriteInput(input, scratch, "input.pcmz"));
+Status DecodePcmz(Bytes input, const ScratchDir& scratch) {
+  PCM_ASSIGN_OR_RETURN(const std::string path,
+                       WriteInput(WithFrameCrcs(input), scratch, "input.pcmz"));
   PCM_ASSIGN_OR_RETURN(std::unique_ptr<PcmzFileSource> source, OpenPcmzFile(path));
   (void)OriginalPointsIn(source->header().comments);
   return Drain(*source);
 }
 
-Status ReadMeshUnchecked(Bytes input, const ScratchDir& scratch) {
+Status ReadMeshFile(Bytes input, const ScratchDir& scratch) {
   PCM_ASSIGN_OR_RETURN(const std::string path, WriteInput(input, scratch, "mesh.off"));
   PCM_ASSIGN_OR_RETURN(const TriangleMesh mesh, ReadMesh(path));
   Require(!mesh.faces.empty(), "a mesh read has faces");
@@ -69,7 +94,7 @@ Status ReadMeshUnchecked(Bytes input, const ScratchDir& scratch) {
   return Status::Ok();
 }
 
-Status RefineUnchecked(Bytes input, const ScratchDir& scratch) {
+Status RefineCompactCloud(Bytes input, const ScratchDir& scratch) {
   PCM_ASSIGN_OR_RETURN(const std::string path, WriteInput(input, scratch, "input.ply"));
   PCM_ASSIGN_OR_RETURN(std::unique_ptr<PointSource> source, OpenPointFile(path));
   RefineOptions options;
@@ -95,8 +120,6 @@ Status RefineUnchecked(Bytes input, const ScratchDir& scratch) {
   Require(summary.stats.output_points <= kMaxRefineOutput, "a job writes no more than its limit");
   return Status::Ok();
 }
-
-}  // namespace
 
 void Require(bool holds, const char* promise) {
   if (holds) return;
@@ -125,9 +148,6 @@ ScratchDir::~ScratchDir() {
   std::filesystem::remove_all(path_, ignored);
 }
 
-Status ReadPointFile(Bytes input, const ScratchDir& scratch, std::string_view extension) {
-  return Checked(ReadPointFileUnchecked(input, scratch, extension));
-}
 Status ReadPlyPoints(Bytes input, const ScratchDir& scratch) {
   return ReadPointFile(input, scratch, ".ply");
 }
@@ -136,15 +156,6 @@ Status ReadXyzPoints(Bytes input, const ScratchDir& scratch) {
 }
 Status ReadOffPoints(Bytes input, const ScratchDir& scratch) {
   return ReadPointFile(input, scratch, ".off");
-}
-Status DecodePcmz(Bytes input, const ScratchDir& scratch) {
-  return Checked(DecodePcmzUnchecked(input, scratch));
-}
-Status ReadMeshFile(Bytes input, const ScratchDir& scratch) {
-  return Checked(ReadMeshUnchecked(input, scratch));
-}
-Status RefineCompactCloud(Bytes input, const ScratchDir& scratch) {
-  return Checked(RefineUnchecked(input, scratch));
 }
 
 std::span<const Target> FileTargets() {

@@ -42,6 +42,8 @@ Status Checked(Status status);
 using Bytes = std::span<const uint8_t>;
 using EntryPoint = Status (*)(Bytes input, const ScratchDir& scratch);
 
+// Each entry point returns the status the product ended with; callers pass it through Checked.
+//
 // The bytes as a file named "input<extension>" in `scratch`, read with OpenPointFile as the CLI
 // opens its inputs (format by magic, else by the extension), every chunk to the end.
 Status ReadPointFile(Bytes input, const ScratchDir& scratch, std::string_view extension);
@@ -50,7 +52,8 @@ Status ReadXyzPoints(Bytes input, const ScratchDir& scratch);
 Status ReadOffPoints(Bytes input, const ScratchDir& scratch);
 
 // The bytes as "input.pcmz", read with OpenPcmzFile as `pcm decode` and `pcm info` read it: the
-// header, then every block.
+// header, then every block. Every whole frame's CRC is made right first, so that the fuzzer's
+// mutations reach the decoders behind the checksum.
 Status DecodePcmz(Bytes input, const ScratchDir& scratch);
 
 // The bytes as "mesh.off", read with ReadMesh as `pcm sample` and `compare --mesh` read it (PLY by
