@@ -7,7 +7,7 @@ function(pcm_library name)
 endfunction()
 
 pcm_library(pcm_base SOURCES base/byte_size.cc base/job_context.cc base/prefault.cc
-            base/status.cc)
+            base/process_tag.cc base/status.cc base/temp_output.cc)
 pcm_library(pcm_geometry SOURCES geometry/point_batch.cc geometry/box.cc geometry/kd_tree.cc
             DEPS pcm_base Eigen3::Eigen nanoflann::nanoflann)
 pcm_library(pcm_codec SOURCES codec/block_codec.cc codec/crc32c.cc codec/direct_points.cc codec/geometry_coder.cc

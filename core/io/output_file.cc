@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <cstdlib>
 
+#include "core/base/temp_output.h"
 #include "core/io/io_errors.h"
 
 namespace pcm::io_internal {
@@ -55,7 +56,8 @@ Result<std::string> ResolveOutputPath(const std::string& path) {
 
 Result<std::unique_ptr<OutputFile>> OutputFile::Create(const std::string& path) {
   PCM_ASSIGN_OR_RETURN(std::string target, ResolveOutputPath(path));
-  std::string temp_path = target + ".tmp-XXXXXX";
+  SweepTempOutputs(target);
+  std::string temp_path = TempOutputPattern(target);
   UniqueFd fd(::mkostemp(temp_path.data(), O_CLOEXEC));
   if (!fd.valid()) return ErrnoError(path, "cannot create temporary file " + temp_path, errno);
   // mkstemp creates the file 0600; a finished cloud is an ordinary file.

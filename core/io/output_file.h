@@ -1,6 +1,7 @@
 // Private to core/io: an output file that appears under its name only when it is complete. Bytes
-// go to "<path>.tmp-XXXXXX" (mode 0644) beside `path`, renamed onto it by Commit; destroyed
-// without a Commit, the temporary file is removed. Not thread-safe.
+// go to a temporary file beside `path` (core/base/temp_output.h, mode 0644), renamed onto it by
+// Commit; destroyed without a Commit, the temporary file is removed. Create first removes the
+// temporary files of `path` that killed runs left. Not thread-safe.
 //
 // Only a regular file is replaced: what is at `path` must be nothing yet, a regular file, or a
 // symbolic link to a regular file, which is written through (the temporary file goes beside the

@@ -45,9 +45,9 @@ struct PlyWriteOptions {
 };
 
 // Opens a sink that writes binary little-endian PLY to `path`. Data goes to a temporary file
-// beside `path` ("<path>.tmp-XXXXXX", mode 0644), renamed over it on Commit(); without Commit
-// nothing is left behind. The output is deterministic: the same points give the same bytes,
-// however they are chunked.
+// beside `path` ("<path>.tmp-<host>-<pid>-XXXXXX", mode 0644), renamed over it on Commit();
+// without Commit nothing is left behind, and those that killed runs left are removed first. The
+// output is deterministic: the same points give the same bytes, however they are chunked.
 //
 // The header ends with a padding comment ("comment pcm-padding...") whose length makes room for
 // any vertex count, so Commit() rewrites the header in place; readers here drop that comment.

@@ -7,6 +7,7 @@
 #include <string>
 #include <string_view>
 
+#include "core/base/process_tag.h"
 #include "core/base/status.h"
 #include "core/tiles/tile_storage.h"
 
@@ -62,19 +63,6 @@ MemoryPlan RefinePlanFor(const EngineOptions& options, uint64_t target_points, i
 // The comparison holds both clouds and a k-d tree over each: about 72 bytes a point of either.
 Status CheckComparisonFits(const EngineOptions& options, uint64_t original_points,
                            uint64_t test_points);
-
-// This host's name as it appears in the names of pcm's temporary directories: letters, digits
-// and '.' kept, anything else '_' (so it holds no '-'); "unknown_host" when it cannot be read.
-std::string HostTag();
-// "<HostTag()>-<pid>" of this process: what tells its directories from those of other processes
-// sharing a parent, on this host or on others (replicas on a shared volume, containers each with
-// its own pid namespace).
-std::string ProcessTag();
-// Whether a directory tagged `tag` (ProcessTag's form) was left by a process that is gone: one of
-// this host whose pid is not alive, or is this process's own (an earlier process with this pid,
-// as a restarted container's pid 1). Another host's directories are never judged gone.
-// REQUIRES: this process has made no directory with its own tag under the parent yet.
-bool LeftByAGoneProcess(std::string_view tag);
 
 // A job's own directory under a parent, "pcm-<ProcessTag()>-XXXXXX", removed with everything in
 // it when this goes. Move-only.

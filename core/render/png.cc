@@ -9,6 +9,8 @@
 #include <cstdlib>
 #include <system_error>
 
+#include "core/base/temp_output.h"
+
 namespace pcm {
 
 namespace {
@@ -69,7 +71,8 @@ Result<std::string> EncodePng(const Image& image) {
 
 Status WritePng(const Image& image, const std::string& path) {
   PCM_ASSIGN_OR_RETURN(const std::string bytes, EncodePng(image));
-  std::string temp_path = path + ".tmp-XXXXXX";
+  SweepTempOutputs(path);
+  std::string temp_path = TempOutputPattern(path);
   const int fd = ::mkostemp(temp_path.data(), O_CLOEXEC);
   if (fd < 0) return ErrnoError(path, "cannot create temporary file " + temp_path, errno);
   // mkstemp creates the file 0600; a picture is an ordinary file.
