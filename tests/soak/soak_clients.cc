@@ -97,18 +97,27 @@ std::string KindName(const CallKind& kind) {
   return HostileName(std::get<HostileKind>(kind));
 }
 
+// A channel with a connection of its own (a local subchannel pool: gRPC would otherwise share one
+// connection among every channel to the address). Hostile calls need no large messages.
+std::unique_ptr<v1::PointCloudService::Stub> OwnConnection(const std::string& address) {
+  grpc::ChannelArguments arguments;
+  arguments.SetInt(GRPC_ARG_USE_LOCAL_SUBCHANNEL_POOL, 1);
+  return v1::PointCloudService::NewStub(
+      grpc::CreateCustomChannel(address, grpc::InsecureChannelCredentials(), arguments));
+}
+
+// Each client's hostile calls go over its own connection, made anew after this many calls, so that
+// the server accepts and closes connections all through the run.
+constexpr int kCallsPerConnection = 20;
+
 void RunClient(int index, const ClientPlan& plan, const std::vector<GoodJob>& jobs, Tally& tally) {
   Rng rng(plan.seed * 0x9E3779B97F4A7C15ull + static_cast<uint64_t>(index));
   client::RemoteOptions remote;
   remote.server = plan.address;
-  const Result<std::shared_ptr<grpc::Channel>> channel = client::MakeChannel(remote);
-  if (!channel.ok()) {
-    tally.Record("channel", Outcome::kUnexpected, channel.status().ToString());
-    return;
-  }
-  const auto stub = v1::PointCloudService::NewStub(*channel);
   const std::string output_stem = (plan.output_dir / fmt::format("client-{}", index)).string();
-  while (Clock::now() < plan.end && !(plan.stop && plan.stop->load())) {
+  std::unique_ptr<v1::PointCloudService::Stub> stub;
+  for (int call = 0; Clock::now() < plan.end && !(plan.stop && plan.stop->load()); ++call) {
+    if (call % kCallsPerConnection == 0) stub = OwnConnection(plan.address);
     const CallKind kind = Draw(rng);
     const auto [outcome, detail] = Call(kind, jobs, remote, *stub, rng, plan, output_stem);
     tally.Record(KindName(kind), outcome, detail);
