@@ -68,76 +68,96 @@ void Settle(const ServeChild& server, const std::filesystem::path& work_dir, siz
   }
 }
 
-int RunSoak(const SoakFlags& flags, const client::StopSignals& stop) {
-  const testing::ScratchDir scratch;
-  std::printf("pcm soak: %g min, %d clients, seed %llu, in %s\n", flags.minutes, flags.clients,
-              static_cast<unsigned long long>(flags.seed), scratch.path().c_str());
-  const auto prepared = Clock::now();
-  Result<std::vector<GoodJob>> jobs =
-      PrepareGoodJobs(scratch.path(), PCM_TEST_DATA_DIR, flags.seed);
-  if (!jobs.ok()) {
-    std::fprintf(stderr, "pcm soak: the local runs failed: %s\n", jobs.status().ToString().c_str());
-    return 1;
-  }
+// The good jobs, run locally once.
+Result<std::vector<GoodJob>> PrepareJobs(const SoakFlags& flags, const testing::ScratchDir& dir) {
+  const auto start = Clock::now();
+  PCM_ASSIGN_OR_RETURN(std::vector<GoodJob> jobs,
+                       PrepareGoodJobs(dir.path(), PCM_TEST_DATA_DIR, flags.seed));
   std::printf("good jobs, run locally in %.1f s:\n",
-              std::chrono::duration<double>(Clock::now() - prepared).count());
-  for (const GoodJob& job : *jobs) {
+              std::chrono::duration<double>(Clock::now() - start).count());
+  for (const GoodJob& job : jobs) {
     std::printf("  %s (%zu bytes)\n", job.name.c_str(), job.expected.size());
   }
+  return jobs;
+}
 
-  const std::filesystem::path work_dir = scratch.path() / "work";
-  const std::string log = flags.server_log.empty() ? scratch.File("serve.log") : flags.server_log;
+Result<std::unique_ptr<ServeChild>> StartServer(const SoakFlags& flags,
+                                                const std::filesystem::path& work_dir,
+                                                const std::string& log) {
   const std::vector<std::string> serve_flags = {
       "--work-dir",      work_dir.string(),
       "--max-jobs",      std::to_string(flags.max_jobs),
       "--idle-timeout",  fmt::format("{}", flags.idle_timeout_seconds),
       "--drain-timeout", "5"};
-  Result<std::unique_ptr<ServeChild>> server =
-      ServeChild::Start(flags.pcm_net, serve_flags, log, 30);
+  PCM_ASSIGN_OR_RETURN(std::unique_ptr<ServeChild> server,
+                       ServeChild::Start(flags.pcm_net, serve_flags, log, 30));
+  std::printf("pcm serve: pid %d on %s (--max-jobs %d --idle-timeout %g), %zu descriptors\n",
+              server->pid(), server->address().c_str(), flags.max_jobs, flags.idle_timeout_seconds,
+              DescriptorsOf(*server));
+  std::fflush(stdout);
+  return server;
+}
+
+// The clients' run, with the server watched all along: fills the report's RSS and wall time.
+void RunWatched(ServeChild& server, const SoakFlags& flags, const ClientPlan& plan,
+                const std::vector<GoodJob>& jobs, Tally& tally, SoakReport* report) {
+  const auto start = Clock::now();
+  ServerMonitor monitor(server, flags.sample_every_seconds,
+                        [&](const RssSample& sample, const MinutePeak& peak) {
+                          PrintMinute(tally.Total(), sample, peak, server.OpenDescriptors());
+                        });
+  RunClients(plan, jobs, tally);
+  report->rss = monitor.Samples();
+  report->peaks = monitor.MinutePeaks();
+  report->wall_seconds = std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+// What the server kept once the clients have stopped; then its exit at SIGTERM.
+void MeasureAfterwards(ServeChild& server, const std::filesystem::path& work_dir,
+                       SoakReport* report) {
+  Settle(server, work_dir, report->fds_first, 15);
+  report->fds_last = DescriptorsOf(server);
+  report->files_left = EntriesUnder(work_dir);
+  const Result<uint64_t> rss_idle = server.ResidentBytes();
+  report->rss_idle = rss_idle.ok() ? *rss_idle : 0;
+  const Result<int> exit_code = server.Terminate(15);
+  report->server_exit_status = exit_code.status();
+  report->server_exit_code = exit_code.ok() ? *exit_code : -1;
+}
+
+int RunSoak(const SoakFlags& flags, const client::StopSignals& stop) {
+  const testing::ScratchDir scratch;
+  std::printf("pcm soak: %g min, %d clients, seed %llu, in %s\n", flags.minutes, flags.clients,
+              static_cast<unsigned long long>(flags.seed), scratch.path().c_str());
+  Result<std::vector<GoodJob>> jobs = PrepareJobs(flags, scratch);
+  if (!jobs.ok()) {
+    std::fprintf(stderr, "pcm soak: the local runs failed: %s\n", jobs.status().ToString().c_str());
+    return 1;
+  }
+  const std::filesystem::path work_dir = scratch.path() / "work";
+  const std::string log = flags.server_log.empty() ? scratch.File("serve.log") : flags.server_log;
+  Result<std::unique_ptr<ServeChild>> server = StartServer(flags, work_dir, log);
   if (!server.ok()) {
     std::fprintf(stderr, "pcm soak: %s\n", server.status().ToString().c_str());
     return 1;
   }
-  ServeChild& serve = **server;
   SoakReport report;
-  report.fds_first = DescriptorsOf(serve);
-  std::printf("pcm serve: pid %d on %s (--max-jobs %d --idle-timeout %g), %zu descriptors\n",
-              serve.pid(), serve.address().c_str(), flags.max_jobs, flags.idle_timeout_seconds,
-              report.fds_first);
-  std::fflush(stdout);
-
+  report.fds_first = DescriptorsOf(**server);
+  report.warm_up_seconds = flags.warm_up_seconds;
+  const ClientPlan plan{
+      .address = (*server)->address(),
+      .clients = flags.clients,
+      .seed = flags.seed,
+      .end = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                std::chrono::duration<double>(flags.minutes * 60)),
+      .idle_timeout_seconds = flags.idle_timeout_seconds,
+      .output_dir = scratch.path(),
+      .stop = stop.cancelled()};
   Tally tally;
-  const auto start = Clock::now();
-  ClientPlan plan{.address = serve.address(),
-                  .clients = flags.clients,
-                  .seed = flags.seed,
-                  .end = start + std::chrono::duration_cast<Clock::duration>(
-                                     std::chrono::duration<double>(flags.minutes * 60)),
-                  .idle_timeout_seconds = flags.idle_timeout_seconds,
-                  .output_dir = scratch.path(),
-                  .stop = stop.cancelled()};
-  {
-    ServerMonitor monitor(serve, flags.sample_every_seconds,
-                          [&](const RssSample& sample, const MinutePeak& peak) {
-                            PrintMinute(tally.Total(), sample, peak, serve.OpenDescriptors());
-                          });
-    RunClients(plan, *jobs, tally);
-    report.rss = monitor.Samples();
-    report.peaks = monitor.MinutePeaks();
-  }
-  report.wall_seconds = std::chrono::duration<double>(Clock::now() - start).count();
-
-  Settle(serve, work_dir, report.fds_first, 15);
-  report.fds_last = DescriptorsOf(serve);
-  report.files_left = EntriesUnder(work_dir);
-  const Result<uint64_t> rss_idle = serve.ResidentBytes();
-  report.rss_idle = rss_idle.ok() ? *rss_idle : 0;
-  const Result<int> exit_code = serve.Terminate(15);
-  report.server_exit_status = exit_code.status();
-  report.server_exit_code = exit_code.ok() ? *exit_code : -1;
+  RunWatched(**server, flags, plan, *jobs, tally, &report);
+  MeasureAfterwards(**server, work_dir, &report);
   report.by_kind = tally.ByKind();
   report.unexpected = tally.UnexpectedDetails();
-  report.warm_up_seconds = flags.warm_up_seconds;
   const bool met = PrintReport(report);
   if (stop.received() != 0) return stop.ExitCode();
   return met ? 0 : 1;

@@ -41,7 +41,7 @@ void PrintRssByMinute(const SoakReport& report) {
   }
   for (const MinutePeak& peak : report.peaks) by_minute[peak.minute].peak = peak.bytes;
   std::printf(
-      "server RSS, MiB, a minute at a time (%zu samples): smallest and largest sample, "
+      "server RSS, MiB, a minute at a time (samples taken: %zu): smallest and largest sample, "
       "peak (VmHWM)\n",
       report.rss.size());
   for (const auto& [minute, m] : by_minute) {
