@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <bit>
+#include <cmath>
+#include <cstdio>
 #include <numeric>
 #include <string>
 
@@ -171,11 +173,23 @@ Result<PointBatch> DecodeBlock(std::span<const uint8_t> payload, uint32_t point_
   PCM_ASSIGN_OR_RETURN(std::vector<uint64_t> codes, DecodeGeometry(coder, depth, point_count));
   PointBatch out(format.planes);
   out.Resize(point_count);
+  static const char kAxes[] = "xyz";
   for (size_t i = 0; i < point_count; ++i) {
     const uint64_t code = codes[i];
-    out.positions()[i] = Vec3f(GridValue(anchor[0] + MortonX(code), format.step),
-                               GridValue(anchor[1] + MortonY(code), format.step),
-                               GridValue(anchor[2] + MortonZ(code), format.step));
+    const int64_t cell[3] = {anchor[0] + MortonX(code), anchor[1] + MortonY(code),
+                             anchor[2] + MortonZ(code)};
+    for (int a = 0; a < 3; ++a) {
+      const float value = GridValue(cell[a], format.step);
+      // A step the header allows can still put a cell past a float's range (±3.4e38).
+      if (!std::isfinite(value)) {
+        char step[32];
+        std::snprintf(step, sizeof(step), "%.17g", format.step);
+        return InvalidArgumentError("block payload: point " + std::to_string(i) + " lies " +
+                                    std::to_string(cell[a]) + " grid steps of " + step +
+                                    " from the origin in " + kAxes[a] + ", beyond a float's range");
+      }
+      out.positions()[i][a] = value;
+    }
   }
   if (format.planes.features) {
     std::vector<Feature> tags = DecodeTags(point_count, coder);
