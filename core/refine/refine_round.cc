@@ -20,7 +20,6 @@ namespace pcm::refine_internal {
 namespace {
 
 constexpr size_t kChunkLeaves = 1024;     // leaves per parallel task
-constexpr int kSurfacePoints = 16;        // neighbours a local surface is fitted to
 constexpr float kSameSurfaceDot = 0.9f;   // normals within about 25° belong to one face
 constexpr float kAlongCreaseSin = 0.34f;  // a spoke within 20° of a crease runs along it
 constexpr double kMaxOffSpoke = 0.5;      // how far from its spoke's midpoint a new point may go

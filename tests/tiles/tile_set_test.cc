@@ -139,8 +139,15 @@ PointBatch Concatenate(const std::vector<PointBatch>& tiles, Attributes attribut
 // its count against the file's size; a stream has none): refused as RESOURCE_EXHAUSTED, not a
 // std::bad_alloc that ends the process. (AddressSanitizer aborts on such a request instead of
 // throwing, so the case is not run under it.)
+#if defined(__SANITIZE_ADDRESS__)  // g++
+#define PCM_UNDER_ASAN 1
+#elif defined(__has_feature)  // clang
+#if __has_feature(address_sanitizer)
+#define PCM_UNDER_ASAN 1
+#endif
+#endif
 TEST(TileSetTest, ADeclaredCountBeyondMemoryIsRefusedNotThrown) {
-#if defined(__SANITIZE_ADDRESS__)
+#if defined(PCM_UNDER_ASAN)
   GTEST_SKIP() << "AddressSanitizer aborts on a request this large";
 #endif
   const PointBatch& cloud = Fandisk(2'000);
