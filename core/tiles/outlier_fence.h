@@ -7,11 +7,12 @@
 // ceil(n / 1000)-th smallest coordinate to the ceil(n / 1000)-th largest; its extent E is the
 // largest of the three. The fence is the bulk's box grown by kFenceReach * E on every side, and
 // points outside it are set aside. A cloud of fewer than kMinFencedPoints has no fence: its bulk
-// says little, and so small a cloud costs nothing however far its points are. The rank statistics come from a histogram of the coordinates'
-// leading 16 bits (sign, exponent and 7 mantissa bits), so they cost one pass, 1.5 MiB and no
-// sort, do not depend on the points' order, and are rounded outward (a bin's bounds), which can
-// only widen the fence. A point kept beyond the bulk costs at most log2(1 + 2 * kFenceReach)
-// (about 5) of the octree's levels, which leaves every cloud pcm can hold enough depth.
+// says little, and so small a cloud costs nothing however far its points are. The rank statistics
+// come from a histogram of the coordinates' leading 16 bits (sign, exponent and 7 mantissa bits),
+// so they cost one pass, 1.5 MiB and no sort, do not depend on the points' order, and are rounded
+// outward (a bin's bounds), which can only widen the fence. A point kept beyond the bulk costs at
+// most log2(1 + 2 * kFenceReach) (about 5) of the octree's levels, which leaves every cloud pcm can
+// hold enough depth.
 #pragma once
 
 #include <array>
