@@ -8,7 +8,7 @@
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   // Made at the first input, removed when libFuzzer exits.
-  static const pcm::Result<pcm::fuzz::ScratchDir> scratch = pcm::fuzz::ScratchDir::Create();
+  static const pcm::Result<pcm::fuzz::ScratchDir> scratch = pcm::fuzz::MakeScratchDir();
   pcm::fuzz::Require(scratch.ok(), "a scratch directory under $TMPDIR");
   (void)pcm::fuzz::Checked(
       pcm::fuzz::PCM_FUZZ_ENTRY(pcm::fuzz::Bytes(data, size), scratch.value()));

@@ -45,7 +45,7 @@ std::vector<uint8_t> Contents(const fs::path& file) {
 class FuzzRegressionTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    Result<ScratchDir> made = ScratchDir::Create();
+    Result<ScratchDir> made = MakeScratchDir();
     ASSERT_TRUE(made.ok()) << made.status().ToString();
     scratch_.emplace(std::move(made.value()));
   }

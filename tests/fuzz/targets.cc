@@ -1,11 +1,7 @@
 #include "tests/fuzz/targets.h"
 
-#include <stdlib.h>
-
-#include <cerrno>
 #include <cmath>
 #include <cstdio>
-#include <cstring>
 #include <fstream>
 #include <memory>
 #include <vector>
@@ -132,21 +128,7 @@ Status Checked(Status status) {
   return status;
 }
 
-Result<ScratchDir> ScratchDir::Create() {
-  const char* tmp = std::getenv("TMPDIR");
-  std::string path =
-      std::string(tmp != nullptr && *tmp != '\0' ? tmp : "/tmp") + "/pcm-fuzz-XXXXXX";
-  if (mkdtemp(path.data()) == nullptr) {
-    return FailedPreconditionError("cannot make " + path + ": " + std::strerror(errno));
-  }
-  return ScratchDir(path);
-}
-
-ScratchDir::~ScratchDir() {
-  if (path_.empty()) return;
-  std::error_code ignored;
-  std::filesystem::remove_all(path_, ignored);
-}
+Result<ScratchDir> MakeScratchDir() { return JobDirectory::Create(WorkDirParent({})); }
 
 Status ReadPlyPoints(Bytes input, const ScratchDir& scratch) {
   return ReadPointFile(input, scratch, ".ply");

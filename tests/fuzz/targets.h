@@ -5,33 +5,19 @@
 #pragma once
 
 #include <cstdint>
-#include <filesystem>
 #include <span>
 #include <string>
 #include <string_view>
 
 #include "core/base/status.h"
+#include "core/pipeline/engine.h"
 
 namespace pcm::fuzz {
 
-// A directory for one process's input files and job directories, removed with everything in it
-// when this goes. Move-only.
-class ScratchDir {
- public:
-  // Under $TMPDIR (else /tmp): "pcm-fuzz-XXXXXX".
-  static Result<ScratchDir> Create();
-  ScratchDir(ScratchDir&& other) noexcept : path_(std::move(other.path_)) { other.path_.clear(); }
-  ScratchDir& operator=(ScratchDir&&) = delete;
-  ScratchDir(const ScratchDir&) = delete;
-  ScratchDir& operator=(const ScratchDir&) = delete;
-  ~ScratchDir();
-
-  const std::filesystem::path& path() const { return path_; }
-
- private:
-  explicit ScratchDir(std::filesystem::path path) : path_(std::move(path)) {}
-  std::filesystem::path path_;
-};
+// A directory for one process's input files and job directories: a job's own directory under
+// $TMPDIR (else /tmp), removed with everything in it when it goes.
+using ScratchDir = JobDirectory;
+Result<ScratchDir> MakeScratchDir();
 
 // Aborts, naming `promise`, when it does not hold: a promise of the product's that an input broke
 // is a finding, as a crash is.
