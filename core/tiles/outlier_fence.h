@@ -48,7 +48,6 @@ class CoordinateHistogram {
 
   // REQUIRES: finite positions.
   void Add(std::span<const Vec3f> positions);
-  uint64_t points() const { return points_; }
 
   // The fence of the points added so far; nullopt for fewer than kMinFencedPoints.
   std::optional<Fence> FenceOfBulk() const;
