@@ -7,7 +7,7 @@ packages=(
   ca-certificates g++ cmake ninja-build pkg-config
   libeigen3-dev libtbb-dev libspdlog-dev libfmt-dev libcli11-dev
   libnanoflann-dev libfast-float-dev nlohmann-json3-dev libpng-dev
-  libgtest-dev libgmock-dev libdraco-dev
+  libgtest-dev libgmock-dev libdraco-dev libcgal-dev
   libgrpc++-dev libprotobuf-dev protobuf-compiler protobuf-compiler-grpc
   openssl python3 python3-yaml
   clang libclang-rt-14-dev
