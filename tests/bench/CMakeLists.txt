@@ -29,5 +29,21 @@ else()
   message(STATUS "Draco not found (libdraco-dev): pcm_codec_bench is not built")
 endif()
 
+# The quality benchmark's peers, PCL's simplifiers (written here, as PCL computes them) and
+# CGAL's (Debian: libcgal-dev, header only), and its measures, scored by core/compare: a library
+# for the bench and for tests. Without CGAL it is not built.
+find_package(CGAL CONFIG QUIET)
+if(CGAL_FOUND)
+  include(CGAL_Eigen3_support)  # CGAL::Eigen3_support: Eigen diagonalises the covariances
+  add_library(pcm_quality_peers STATIC simplify_peers.cc quality_measures.cc)
+  target_include_directories(pcm_quality_peers PUBLIC ${PROJECT_SOURCE_DIR})
+  # CGAL privately: its -frounding-math stays in this library.
+  target_link_libraries(pcm_quality_peers PUBLIC pcm_compare PRIVATE CGAL::CGAL
+                        CGAL::Eigen3_support)
+  pcm_test(quality_peers_test SOURCES simplify_peers_test.cc DEPS pcm_quality_peers TIMEOUT 60)
+else()
+  message(STATUS "CGAL not found (libcgal-dev): pcm_quality_peers is not built")
+endif()
+
 # The benchmarks' pure parts, as a ctest test.
 pcm_test(bench_test SOURCES bd_rate_test.cc bd_rate.cc)
