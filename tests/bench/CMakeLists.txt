@@ -29,9 +29,9 @@ else()
   message(STATUS "Draco not found (libdraco-dev): pcm_codec_bench is not built")
 endif()
 
-# The quality benchmark's peers, PCL's simplifiers (written here, as PCL computes them) and
-# CGAL's (Debian: libcgal-dev, header only), and its measures, scored by core/compare: a library
-# for the bench and for tests. Without CGAL it is not built.
+# The quality benchmark: pcm's compact cloud against PCL's simplifiers (written here, as PCL
+# computes them) and CGAL's (Debian: libcgal-dev, header only), in process, scored by
+# core/compare. The peers and measures are a library for tests too. Without CGAL neither is built.
 find_package(CGAL CONFIG QUIET)
 if(CGAL_FOUND)
   include(CGAL_Eigen3_support)  # CGAL::Eigen3_support: Eigen diagonalises the covariances
@@ -40,9 +40,12 @@ if(CGAL_FOUND)
   # CGAL privately: its -frounding-math stays in this library.
   target_link_libraries(pcm_quality_peers PUBLIC pcm_compare PRIVATE CGAL::CGAL
                         CGAL::Eigen3_support)
+  add_executable(pcm_quality_bench quality_bench.cc)
+  target_link_libraries(pcm_quality_bench PRIVATE pcm_quality_peers pcm_simplify pcm_sampling
+                        pcm_test_support)
   pcm_test(quality_peers_test SOURCES simplify_peers_test.cc DEPS pcm_quality_peers TIMEOUT 60)
 else()
-  message(STATUS "CGAL not found (libcgal-dev): pcm_quality_peers is not built")
+  message(STATUS "CGAL not found (libcgal-dev): pcm_quality_bench and pcm_quality_peers are not built")
 endif()
 
 # The benchmarks' pure parts, as a ctest test.

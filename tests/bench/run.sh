@@ -3,7 +3,10 @@
 # process and through the server, then the tiled engine's scale series) and
 # tests/bench/refine_bench.cc (refine and compare) on the bunny, then tests/bench/codec_bench.cc
 # (the .pcmz codec's rate-distortion and speed against Draco on the bunny, fandisk and kitten at
-# 1 M points; it takes no arguments). Prints tables with the figures.
+# 1 M points; it takes no arguments), then tests/bench/quality_bench.cc (pcm's compact cloud
+# against PCL's and CGAL's simplifiers at its point count on the fandisk, bunny, coupling and
+# armadillo at 1 M points and rates 2 to 20 %; no arguments either). Prints tables with the
+# figures.
 #
 #   ./tests/bench/run.sh [POINTS...] [--scale POINTS,POINTS,...] [--scale-only]
 #
@@ -17,7 +20,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
-cmake --build build --target pcm_bench pcm_refine_bench pcm_codec_bench >/dev/null
+cmake --build build --target pcm_bench pcm_refine_bench pcm_codec_bench pcm_quality_bench >/dev/null
 # Each exits non-zero when a job fails or a figure misses its target (pcm_bench: 1 and 2); run
 # all, then report that.
 status=0
@@ -26,4 +29,6 @@ echo
 build/tests/bench/pcm_refine_bench "$@" || status=1
 echo
 build/tests/bench/pcm_codec_bench || status=1
+echo
+build/tests/bench/pcm_quality_bench || status=1
 exit "$status"
