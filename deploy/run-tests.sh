@@ -20,7 +20,7 @@ cmake --build build-sanitize --target base_test codec_test io_test octree_test t
 # code paths the other tests cover over whole models (a rate sweep, the round trips, hundreds of
 # refined tiles, the million-point comparisons): each costs minutes there and finds nothing the
 # rest does not.
-export GTEST_FILTER='-*RateSweepLandsWithinOnePoint*:*RoundTripTest.*:EdgeQualityTest.*:CompareTest.*AtOneMillionPoints:TiledRefineJobTest.HundredsOfTiles*'
+export GTEST_FILTER='-*RateSweepLandsWithinOnePoint*:*RoundTripTest.*:EdgeQualityTest.*:SurfacePointsTest.*:CompareTest.*AtOneMillionPoints:TiledRefineJobTest.HundredsOfTiles*'
 ctest --test-dir build-sanitize -R "$core_tests" --output-on-failure -j 2
 
 # libFuzzer, with ASan and UBSan under clang: every target 60 s from its seeds, two at a time

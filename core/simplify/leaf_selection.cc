@@ -97,11 +97,14 @@ uint32_t FlatLeafWeight(double l0, const KeepCounts& counts) {
 
 namespace {
 
-// Appends points of the leaf by farthest-point sampling, starting from `seeds` (already emitted)
-// or, without seeds, from the point nearest the mean. Calls emit(index) for each chosen point.
+constexpr double kSharpFitShare = 1e-4;
+
+// Appends points of the leaf by farthest-point sampling, away from the points already emitted:
+// `placed` positions and the leaf's points `taken`. With none, it starts from the point nearest
+// the mean. Calls emit(index) for each chosen point.
 template <typename Emit>
-void SpreadPoints(std::span<const Vec3f> points, std::span<const Vec3d> seeds, const Vec3d& mean,
-                  uint32_t count, Emit emit) {
+void SpreadPoints(std::span<const Vec3f> points, std::span<const Vec3d> placed,
+                  std::span<const size_t> taken, const Vec3d& mean, uint32_t count, Emit emit) {
   if (count == 0) return;
   const size_t n = points.size();
   std::vector<double> distance(n, std::numeric_limits<double>::infinity());
@@ -110,10 +113,12 @@ void SpreadPoints(std::span<const Vec3f> points, std::span<const Vec3d> seeds, c
       distance[i] = std::min(distance[i], (points[i].cast<double>() - q).squaredNorm());
     }
   };
-  for (const Vec3d& s : seeds) absorb(s);
+  for (const Vec3d& q : placed) absorb(q);
+  for (size_t t : taken) absorb(points[t].cast<double>());
+  for (size_t t : taken) distance[t] = -1;  // never chosen again
   for (uint32_t chosen = 0; chosen < count; ++chosen) {
     size_t best = 0;
-    if (seeds.empty() && chosen == 0) {
+    if (placed.empty() && taken.empty() && chosen == 0) {
       double nearest = std::numeric_limits<double>::infinity();
       for (size_t i = 0; i < n; ++i) {
         const double d = (points[i].cast<double>() - mean).squaredNorm();
@@ -126,8 +131,26 @@ void SpreadPoints(std::span<const Vec3f> points, std::span<const Vec3d> seeds, c
     }
     emit(best);
     absorb(points[best].cast<double>());
-    distance[best] = -1;  // taken: never chosen again
+    distance[best] = -1;
   }
+}
+
+// The leaf's point nearest `target` that is not yet in `taken` (ties by index), added to it.
+// Feature points are placed on fitted lines and apexes, which on a curved surface lie off it:
+// the input point nearest the placed one keeps the compact cloud on the surface.
+// REQUIRES: taken.size() < points.size().
+size_t TakeNearest(std::span<const Vec3f> points, const Vec3d& target, std::vector<size_t>& taken) {
+  size_t best = points.size();
+  double nearest = std::numeric_limits<double>::infinity();
+  for (size_t i = 0; i < points.size(); ++i) {
+    const double d = (points[i].cast<double>() - target).squaredNorm();
+    if (d < nearest && std::find(taken.begin(), taken.end(), i) == taken.end()) {
+      nearest = d;
+      best = i;
+    }
+  }
+  taken.push_back(best);
+  return best;
 }
 
 int NearestPlaneOf(const LeafGeometry& g, const Vec3d& p) {
@@ -140,23 +163,59 @@ int NearestPlaneOf(const LeafGeometry& g, const Vec3d& p) {
   return best;
 }
 
-// Crease line points: `m` points evenly over the leaf's extent along the crease.
-bool CreaseLinePoints(std::span<const Vec3f> points, const LeafGeometry& g, uint32_t m,
-                      std::vector<Vec3d>& line) {
+// Whether the leaf's points lie on its fitted planes to within a small share of its size (a sharp
+// crease or corner, as on a machined part): then the feature points are placed exactly on the
+// fitted line or apex. On a rounded feature (a curved model) the fitted line lies off the surface,
+// and the leaf's input points nearest it are kept instead.
+bool FitIsSharp(std::span<const Vec3f> points, const LeafGeometry& g) {
+  const double tolerance = kSharpFitShare * BoundingBox(points).Diagonal();
+  for (const Vec3f& p : points) {
+    const Vec3d q = p.cast<double>();
+    const int k = NearestPlaneOf(g, q);
+    if (!(std::abs(g.plane_normals[k].dot(q - g.plane_points[k])) <= tolerance)) return false;
+  }
+  return true;
+}
+
+// Crease line points: one in each of `m` equal pieces of the leaf's extent along the fitted crease
+// line. On a sharp crease, the piece's middle on the line (`placed`); on a rounded one, the leaf's
+// point in the piece nearest the line (`taken`; ties by index; a piece holding no point gives
+// the point nearest its middle). False when the line runs beside the leaf.
+bool CreaseLinePoints(std::span<const Vec3f> points, const LeafGeometry& g, uint32_t m, bool sharp,
+                      std::vector<Vec3d>& placed, std::vector<size_t>& taken) {
   constexpr double kInf = std::numeric_limits<double>::infinity();
   double t_min = kInf, t_max = -kInf, nearest = kInf;
-  for (const Vec3f& p : points) {
-    const Vec3d d = p.cast<double>() - g.anchor;
-    const double t = d.dot(g.direction);
-    t_min = std::min(t_min, t);
-    t_max = std::max(t_max, t);
-    nearest = std::min(nearest, (d - t * g.direction).norm());
+  std::vector<double> along(points.size()), off_line(points.size());
+  for (size_t i = 0; i < points.size(); ++i) {
+    const Vec3d d = points[i].cast<double>() - g.anchor;
+    along[i] = d.dot(g.direction);
+    off_line[i] = (d - along[i] * g.direction).norm();
+    t_min = std::min(t_min, along[i]);
+    t_max = std::max(t_max, along[i]);
+    nearest = std::min(nearest, off_line[i]);
   }
   // The fitted line must run through the leaf, not beside it.
   if (!(nearest <= 0.25 * BoundingBox(points).Diagonal())) return false;
   for (uint32_t j = 0; j < m; ++j) {
-    const double t = t_min + (j + 0.5) / m * (t_max - t_min);
-    line.push_back(g.anchor + t * g.direction);
+    const Vec3d middle = g.anchor + (t_min + (j + 0.5) / m * (t_max - t_min)) * g.direction;
+    if (sharp) {
+      placed.push_back(middle);
+      continue;
+    }
+    size_t best = points.size();
+    for (size_t i = 0; i < points.size(); ++i) {
+      const double share = t_max > t_min ? (along[i] - t_min) / (t_max - t_min) : 0;
+      const bool in_piece = std::min<uint32_t>(m - 1, static_cast<uint32_t>(share * m)) == j;
+      if (in_piece && (best == points.size() || off_line[i] < off_line[best]) &&
+          std::find(taken.begin(), taken.end(), i) == taken.end()) {
+        best = i;
+      }
+    }
+    if (best == points.size()) {
+      TakeNearest(points, middle, taken);
+    } else {
+      taken.push_back(best);
+    }
   }
   return true;
 }
@@ -215,20 +274,49 @@ void Emit(PointBatch& out, const Vec3d& position, const Vec3d& normal, Feature t
 
 void SelectFlat(std::span<const Vec3f> points, const LeafGeometry& g, uint32_t keep, Feature tag,
                 int8_t sign, PointBatch& out) {
-  SpreadPoints(points, {}, g.mean, keep,
+  SpreadPoints(points, {}, {}, g.mean, keep,
                [&](size_t i) { Emit(out, points[i].cast<double>(), g.normal, tag, sign); });
 }
 
+bool Within(const Box3f& box, const Vec3d& p) {
+  const Vec3d margin = Vec3d::Constant(1e-2 * box.Diagonal());
+  return (p.array() >= box.min.cast<double>().array() - margin.array()).all() &&
+         (p.array() <= box.max.cast<double>().array() + margin.array()).all();
+}
+
+// Feature points: on a sharp feature the fitted position itself (`placed`), else the leaf's
+// point nearest it (`taken`). Emits it with `normal` and `tag`.
+struct FeaturePoints {
+  std::span<const Vec3f> points;
+  bool sharp = false;
+  std::vector<Vec3d> placed;
+  std::vector<size_t> taken;
+
+  void Add(const Vec3d& target, const Vec3d& normal, Feature tag, int8_t sign, PointBatch& out) {
+    Vec3d position = target;
+    // Nearly parallel planes meet far from the leaf: such an apex is not on its surface.
+    if (sharp && Within(BoundingBox(points), target)) {
+      placed.push_back(target);
+    } else {
+      position = points[TakeNearest(points, target, taken)].cast<double>();
+    }
+    Emit(out, position, normal, tag, sign);
+  }
+  size_t size() const { return placed.size() + taken.size(); }
+};
+
 void SelectCrease(std::span<const Vec3f> points, const LeafGeometry& g, uint32_t keep, int8_t sign,
                   PointBatch& out) {
-  std::vector<Vec3d> line;
   const uint32_t on_line = keep <= 2 ? keep : keep >= 8 ? 3 : 2;
-  if (g.plane_count != 2 || !CreaseLinePoints(points, g, on_line, line)) {
+  FeaturePoints line{points, g.plane_count == 2 && FitIsSharp(points, g), {}, {}};
+  if (g.plane_count != 2 ||
+      !CreaseLinePoints(points, g, on_line, line.sharp, line.placed, line.taken)) {
     SelectFlat(points, g, keep, Feature::kCrease, sign, out);
     return;
   }
-  for (const Vec3d& p : line) Emit(out, p, g.normal, Feature::kCrease, sign);
-  SpreadPoints(points, line, g.mean, keep - on_line, [&](size_t i) {
+  for (const Vec3d& p : line.placed) Emit(out, p, g.normal, Feature::kCrease, sign);
+  for (size_t i : line.taken) Emit(out, points[i].cast<double>(), g.normal, Feature::kCrease, sign);
+  SpreadPoints(points, line.placed, line.taken, g.mean, keep - on_line, [&](size_t i) {
     const Vec3d q = points[i].cast<double>();
     Emit(out, q, g.plane_normals[NearestPlaneOf(g, q)], Feature::kFlat, sign);
   });
@@ -236,24 +324,22 @@ void SelectCrease(std::span<const Vec3f> points, const LeafGeometry& g, uint32_t
 
 void SelectCorner(std::span<const Vec3f> points, const LeafGeometry& g, uint32_t keep, int8_t sign,
                   PointBatch& out) {
-  std::vector<Vec3d> chosen;
+  // The thesis's top point is a mean of input points, never on a rounded corner's surface.
+  FeaturePoints chosen{points, g.plane_count == 3 && FitIsSharp(points, g), {}, {}};
   std::vector<Vec3d> rays, ray_normals;
   if (g.plane_count == 3) {
-    chosen.push_back(g.anchor);
-    Emit(out, g.anchor, g.normal, Feature::kCorner, sign);
+    chosen.Add(g.anchor, g.normal, Feature::kCorner, sign, out);
     CornerRayPoints(points, g, rays, ray_normals);
   } else {
     Vec3d direction;
     const Vec3d top = ThesisCornerTop(points, g.mean, g.normal, direction);
-    chosen.push_back(top);
-    Emit(out, top, direction, Feature::kCorner, sign);
+    chosen.Add(top, direction, Feature::kCorner, sign, out);
   }
   for (size_t r = 0; r < rays.size() && chosen.size() < keep; ++r) {
-    chosen.push_back(rays[r]);
-    Emit(out, rays[r], ray_normals[r], Feature::kCrease, sign);
+    chosen.Add(rays[r], ray_normals[r], Feature::kCrease, sign, out);
   }
   const uint32_t rest = keep - static_cast<uint32_t>(std::min<size_t>(chosen.size(), keep));
-  SpreadPoints(points, chosen, g.mean, rest, [&](size_t i) {
+  SpreadPoints(points, chosen.placed, chosen.taken, g.mean, rest, [&](size_t i) {
     const Vec3d q = points[i].cast<double>();
     const Vec3d n = g.plane_count == 3 ? g.plane_normals[NearestPlaneOf(g, q)] : g.normal;
     Emit(out, q, n, g.plane_count == 3 ? Feature::kFlat : Feature::kCrease, sign);
