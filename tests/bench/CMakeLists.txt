@@ -45,7 +45,8 @@ if(CGAL_FOUND)
                         pcm_test_support)
   pcm_test(quality_peers_test SOURCES simplify_peers_test.cc DEPS pcm_quality_peers TIMEOUT 60)
 else()
-  message(STATUS "CGAL not found (libcgal-dev): pcm_quality_bench and pcm_quality_peers are not built")
+  message(STATUS
+          "CGAL not found (libcgal-dev): pcm_quality_bench and pcm_quality_peers are not built")
 endif()
 
 # The benchmarks' pure parts, as a ctest test.

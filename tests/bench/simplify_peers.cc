@@ -212,7 +212,7 @@ struct Probe {
 
 std::string ProbeText(Peer peer, const Probe& p) {
   char text[96];
-  std::snprintf(text, sizeof text, "%s %.6g gives %s", PeerParameterName(peer), p.parameter,
+  std::snprintf(text, sizeof text, "%s %.9g gives %s", PeerParameterName(peer), p.parameter,
                 Grouped(p.count).c_str());
   return text;
 }
@@ -240,8 +240,10 @@ void Record(SearchState& state, const Probe& probe, size_t target) {
 // The next log(parameter) to try. In a bracket: the secant of log(count) between its ends, kept
 // to the bracket's inner 80 %, or its middle once the same end moved twice in a row (the secant
 // is stuck on the other end). Before: a step along the slope of the last two probes (the
-// expected slope at first), up to a factor 8 in the parameter, then 64, 4096, ... while the
-// count stays on one side, so that a flat stretch of the curve is crossed in a few runs.
+// expected slope at first), up to a factor 8 in the parameter, then 64, then 4096 while the
+// count stays on one side, so that a flat stretch of the curve is crossed in a few runs without
+// overshooting far (the variation of a 1 M point CAD part falls from 1e-3 to 1e-11 between 2 and
+// 10 %: 11 runs of 2 to 3 s).
 double NextX(const ParameterModel& model, const SearchState& state, size_t target) {
   const double log_target = std::log(double(target));
   if (state.more && state.fewer) {
@@ -259,7 +261,7 @@ double NextX(const ParameterModel& model, const SearchState& state, size_t targe
                         (last.x - state.previous->x);
     if (seen < 0) slope = std::min(seen, -0.01);
   }
-  const double limit = std::log(8.0) * std::exp2(std::min(state.one_sided - 1, 3));
+  const double limit = std::log(8.0) * std::exp2(std::min(state.one_sided - 1, 2));
   const double step =
       std::clamp((log_target - std::log(double(last.count))) / slope, -limit, limit);
   return std::clamp(last.x + step, std::log(model.low), std::log(model.high));
@@ -282,11 +284,12 @@ Probe ProbeAt(const ParameterModel& model, const SearchState& state, double x) {
 }
 
 // Whether no parameter is left to try: a bracket of two consecutive sizes or of no width, or
-// the next step outside the range.
+// the next step outside the range. (A count that rises with the parameter somewhere, as grid
+// counts may by a few cells, gives an inverted bracket: a continuous search goes on inside it.)
 bool Exhausted(const ParameterModel& model, const SearchState& state, double next_x) {
   if (state.more && state.fewer) {
     return model.whole ? state.fewer->parameter - state.more->parameter <= 1
-                       : state.fewer->x - state.more->x < 1e-9;
+                       : std::abs(state.fewer->x - state.more->x) < 1e-9;
   }
   return next_x == state.last->x;
 }
