@@ -16,7 +16,8 @@
 # --scale-only: of simplify_bench, only the scale series (refine_bench still runs).
 # Both benches get the same arguments. Sampled inputs are kept in $TMPDIR/pcm-bench-inputs
 # (730 MB for the defaults; remove it to resample). About 4 minutes besides the build on the
-# 2-core development machine (measured under a load of 3 to 4).
+# 2-core development machine (measured under a load of 3 to 4); the quality bench takes about 7
+# more (402 s at a load of 1, 441 s at 4).
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
