@@ -44,6 +44,8 @@ if(CGAL_FOUND)
   target_link_libraries(pcm_quality_bench PRIVATE pcm_quality_peers pcm_simplify pcm_sampling
                         pcm_test_support)
   pcm_test(quality_peers_test SOURCES simplify_peers_test.cc DEPS pcm_quality_peers TIMEOUT 60)
+  pcm_test(pareto_position_test SOURCES pareto_position_test.cc
+           DEPS pcm_quality_peers pcm_simplify pcm_tiles TIMEOUT 120)
 else()
   message(STATUS
           "CGAL not found (libcgal-dev): pcm_quality_bench and pcm_quality_peers are not built")
