@@ -40,7 +40,7 @@ if(CGAL_FOUND)
   # CGAL privately: its -frounding-math stays in this library.
   target_link_libraries(pcm_quality_peers PUBLIC pcm_compare PRIVATE CGAL::CGAL
                         CGAL::Eigen3_support)
-  add_executable(pcm_quality_bench quality_bench.cc)
+  add_executable(pcm_quality_bench quality_bench.cc bench_support.cc)
   target_link_libraries(pcm_quality_bench PRIVATE pcm_quality_peers pcm_simplify pcm_sampling
                         pcm_test_support)
   pcm_test(quality_peers_test SOURCES simplify_peers_test.cc DEPS pcm_quality_peers TIMEOUT 60)

@@ -45,6 +45,17 @@ std::string ParsePointList(const std::string& text, std::vector<uint64_t>& point
 
 }  // namespace
 
+std::vector<std::string> SplitCommas(const std::string& text) {
+  std::vector<std::string> items;
+  size_t start = 0;
+  while (true) {
+    const size_t comma = text.find(',', start);
+    items.push_back(text.substr(start, comma - start));
+    if (comma == std::string::npos) return items;
+    start = comma + 1;
+  }
+}
+
 BenchArgs ParseBenchArgs(int argc, char** argv) {
   BenchArgs args;
   std::vector<uint64_t> sizes;

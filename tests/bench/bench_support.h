@@ -21,6 +21,10 @@ struct BenchArgs {
 };
 BenchArgs ParseBenchArgs(int argc, char** argv);
 
+// "a,b,,c" -> {"a", "b", "", "c"}: a flag's comma-separated list, empty items kept for the caller
+// to refuse.
+std::vector<std::string> SplitCommas(const std::string& text);
+
 struct ChildRun {
   int exit_code = -1;
   double seconds = 0;

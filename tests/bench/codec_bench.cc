@@ -53,6 +53,7 @@ using pcm::bench::PiecewiseBdRatePercent;
 using pcm::bench::Quality;
 using pcm::bench::RdPoint;
 using pcm::bench::RunPcm;
+using pcm::bench::SplitCommas;
 using pcm::bench::Tally;
 
 constexpr double kMaxBdRatePercent = -50;
@@ -62,17 +63,6 @@ struct CodecArgs {
   std::vector<std::string> models = {std::begin(kCodecModels), std::end(kCodecModels)};
   std::string error;
 };
-
-std::vector<std::string> SplitCommas(const std::string& text) {
-  std::vector<std::string> items;
-  size_t start = 0;
-  while (true) {
-    const size_t comma = text.find(',', start);
-    items.push_back(text.substr(start, comma - start));
-    if (comma == std::string::npos) return items;
-    start = comma + 1;
-  }
-}
 
 bool IsModel(const std::string& name) {
   for (const char* model : kCodecModels) {

@@ -28,6 +28,7 @@
 #include "core/sampling/surface_sampler.h"
 #include "core/simplify/simplify.h"
 #include "core/text/grouped.h"
+#include "tests/bench/bench_support.h"
 #include "tests/bench/quality_measures.h"
 #include "tests/bench/simplify_peers.h"
 #include "tests/support/models.h"
@@ -38,6 +39,7 @@ using pcm::Grouped;
 using pcm::bench::Peer;
 using pcm::bench::QualityReference;
 using pcm::bench::QualityScores;
+using pcm::bench::SplitCommas;
 
 constexpr const char* kModels[] = {"fandisk", "bunny", "couplingdown", "armadillo"};
 constexpr uint64_t kSeed = 7;  // SampleModel's
@@ -48,17 +50,6 @@ struct QualityArgs {
   uint64_t points = 1'000'000;
   std::string error;  // non-empty for a bad command line: what and where
 };
-
-std::vector<std::string> SplitCommas(const std::string& text) {
-  std::vector<std::string> items;
-  size_t start = 0;
-  while (true) {
-    const size_t comma = text.find(',', start);
-    items.push_back(text.substr(start, comma - start));
-    if (comma == std::string::npos) return items;
-    start = comma + 1;
-  }
-}
 
 bool IsModel(const std::string& name) {
   for (const char* model : kModels) {

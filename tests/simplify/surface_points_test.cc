@@ -4,7 +4,7 @@
 // sharp creases the placed points stay on the edge.
 #include <cmath>
 #include <cstdio>
-#include <unordered_set>
+#include <string>
 
 #include <gtest/gtest.h>
 
@@ -40,25 +40,26 @@ SurfaceScores Score(const testing::SampledModel& model, const PointBatch& kept, 
   return s;
 }
 
-SimplifyResult SimplifyAt(const testing::SampledModel& model, double rate) {
+// `name` sampled at 1 M points and simplified to 10 %, scored and printed.
+SurfaceScores SimplifyAndScore(const std::string& name) {
+  const auto model = testing::SampleModel(name, 1'000'000, 7);
+  const float diagonal = BoundingBox(model.samples.points.positions()).Diagonal();
   PointBatch cloud;
   cloud.AppendAll(model.samples.points);
   SimplifyOptions options;
-  options.rate = rate;
-  auto result = Simplify(std::move(cloud), options);
-  EXPECT_TRUE(result.ok());
-  return std::move(*result);
+  options.rate = 0.1;
+  auto ours = Simplify(std::move(cloud), options);
+  EXPECT_TRUE(ours.ok());
+  const SurfaceScores s = Score(model, ours->points, diagonal);
+  std::printf(
+      "%s 1M -> 10 %%: mean distance to the mesh %.3e of the diagonal; %zu feature"
+      " points, %zu not input points\n",
+      name.c_str(), s.mean_distance, s.feature_points, s.feature_points_not_input);
+  return s;
 }
 
 TEST(SurfacePointsTest, CurvedModelKeepsInputPointsOnItsSurface) {
-  const auto model = testing::SampleModel("bunny.off", 1'000'000, 7);
-  const float diagonal = BoundingBox(model.samples.points.positions()).Diagonal();
-  const SimplifyResult ours = SimplifyAt(model, 0.1);
-  const SurfaceScores s = Score(model, ours.points, diagonal);
-  std::printf(
-      "bunny 1M -> 10 %%: mean distance to the mesh %.3e of the diagonal; %zu feature"
-      " points, %zu not input points\n",
-      s.mean_distance, s.feature_points, s.feature_points_not_input);
+  const SurfaceScores s = SimplifyAndScore("bunny.off");
   // Measured 3.3e-9 (float rounding of sampled points); 7.9e-7 when crease points were placed
   // on the fitted lines of the bunny's rounded creases.
   EXPECT_LE(s.mean_distance, 1e-8);
@@ -67,14 +68,7 @@ TEST(SurfacePointsTest, CurvedModelKeepsInputPointsOnItsSurface) {
 }
 
 TEST(SurfacePointsTest, MachinedPartKeepsPlacedPointsOnItsSharpCreases) {
-  const auto model = testing::SampleModel("fandisk.off", 1'000'000, 7);
-  const float diagonal = BoundingBox(model.samples.points.positions()).Diagonal();
-  const SimplifyResult ours = SimplifyAt(model, 0.1);
-  const SurfaceScores s = Score(model, ours.points, diagonal);
-  std::printf(
-      "fandisk 1M -> 10 %%: mean distance to the mesh %.3e of the diagonal; %zu feature"
-      " points, %zu placed on fitted lines\n",
-      s.mean_distance, s.feature_points, s.feature_points_not_input);
+  const SurfaceScores s = SimplifyAndScore("fandisk.off");
   // Sharp creases keep points on their fitted lines (measured: 3,065 of 8,152 feature points; the
   // rest lie on fandisk's curved faces or where its creases round off), within the fit's error of
   // the mesh (mean 9.9e-9 over all kept points).
