@@ -56,6 +56,28 @@ std::vector<std::string> SplitCommas(const std::string& text) {
   }
 }
 
+std::string ParsePointCount(const std::string& flag, const std::string& value, uint64_t& points) {
+  points = std::strtoull(value.c_str(), nullptr, 10);
+  if (value.empty() || value.find_first_not_of("0123456789") != std::string::npos || points == 0) {
+    return flag + " '" + value + "' is not a positive whole number";
+  }
+  return "";
+}
+
+std::string ParseKnownNames(const std::string& flag, const std::string& text,
+                            std::span<const char* const> known, std::vector<std::string>& names) {
+  names = SplitCommas(text);
+  for (const std::string& name : names) {
+    if (std::find(known.begin(), known.end(), name) != known.end()) continue;
+    std::string choices;
+    for (size_t k = 0; k < known.size(); ++k) {
+      choices += (k == 0 ? "" : k + 1 == known.size() ? " or " : ", ") + std::string(known[k]);
+    }
+    return flag + ": '" + name + "' is not " + choices;
+  }
+  return "";
+}
+
 BenchArgs ParseBenchArgs(int argc, char** argv) {
   BenchArgs args;
   std::vector<uint64_t> sizes;

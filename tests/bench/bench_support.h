@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -24,6 +25,15 @@ BenchArgs ParseBenchArgs(int argc, char** argv);
 // "a,b,,c" -> {"a", "b", "", "c"}: a flag's comma-separated list, empty items kept for the caller
 // to refuse.
 std::vector<std::string> SplitCommas(const std::string& text);
+
+// A flag's value that must be a positive whole number of points, into `points`: "" or an error
+// naming the flag and the value.
+std::string ParsePointCount(const std::string& flag, const std::string& value, uint64_t& points);
+
+// A flag's comma-separated list of names, each one of `known`, into `names`: "" or an error naming
+// the flag, the first name not known and those that are.
+std::string ParseKnownNames(const std::string& flag, const std::string& text,
+                            std::span<const char* const> known, std::vector<std::string>& names);
 
 struct ChildRun {
   int exit_code = -1;

@@ -48,12 +48,13 @@ using pcm::bench::FileBytes;
 using pcm::bench::kCodecModels;
 using pcm::bench::kSpeedDracoBits;
 using pcm::bench::ModelCurves;
+using pcm::bench::ParseKnownNames;
+using pcm::bench::ParsePointCount;
 using pcm::bench::PcmRefinedCurve;
 using pcm::bench::PiecewiseBdRatePercent;
 using pcm::bench::Quality;
 using pcm::bench::RdPoint;
 using pcm::bench::RunPcm;
-using pcm::bench::SplitCommas;
 using pcm::bench::Tally;
 
 constexpr double kMaxBdRatePercent = -50;
@@ -64,30 +65,15 @@ struct CodecArgs {
   std::string error;
 };
 
-bool IsModel(const std::string& name) {
-  for (const char* model : kCodecModels) {
-    if (name == model) return true;
-  }
-  return false;
-}
-
 CodecArgs ParseArgs(int argc, char** argv) {
   CodecArgs args;
   for (int i = 1; i < argc && args.error.empty(); ++i) {
     const std::string arg = argv[i];
     const bool has_value = i + 1 < argc;
     if (arg == "--points" && has_value) {
-      const std::string value = argv[++i];
-      args.points = std::strtoull(value.c_str(), nullptr, 10);
-      if (value.find_first_not_of("0123456789") != std::string::npos || args.points == 0) {
-        args.error = "--points '" + value + "' is not a positive whole number";
-      }
+      args.error = ParsePointCount(arg, argv[++i], args.points);
     } else if (arg == "--models" && has_value) {
-      args.models = SplitCommas(argv[++i]);
-      for (const std::string& model : args.models) {
-        if (!IsModel(model))
-          args.error = "--models: '" + model + "' is not bunny, fandisk or kitten";
-      }
+      args.error = ParseKnownNames(arg, argv[++i], kCodecModels, args.models);
     } else {
       args.error =
           "argument " + std::to_string(i) + ": '" + arg + "' is not --points N or --models LIST";

@@ -36,6 +36,8 @@
 namespace {
 
 using pcm::Grouped;
+using pcm::bench::ParseKnownNames;
+using pcm::bench::ParsePointCount;
 using pcm::bench::Peer;
 using pcm::bench::QualityReference;
 using pcm::bench::QualityScores;
@@ -50,13 +52,6 @@ struct QualityArgs {
   uint64_t points = 1'000'000;
   std::string error;  // non-empty for a bad command line: what and where
 };
-
-bool IsModel(const std::string& name) {
-  for (const char* model : kModels) {
-    if (name == model) return true;
-  }
-  return false;
-}
 
 std::string ParseRates(const std::string& text, std::vector<double>& rates) {
   rates.clear();
@@ -77,18 +72,9 @@ QualityArgs ParseArgs(int argc, char** argv) {
     const std::string arg = argv[i];
     const bool has_value = i + 1 < argc;
     if (arg == "--points" && has_value) {
-      const std::string value = argv[++i];
-      args.points = std::strtoull(value.c_str(), nullptr, 10);
-      if (value.find_first_not_of("0123456789") != std::string::npos || args.points == 0) {
-        args.error = "--points '" + value + "' is not a positive whole number";
-      }
+      args.error = ParsePointCount(arg, argv[++i], args.points);
     } else if (arg == "--models" && has_value) {
-      args.models = SplitCommas(argv[++i]);
-      for (const std::string& model : args.models) {
-        if (!IsModel(model)) {
-          args.error = "--models: '" + model + "' is not fandisk, bunny, couplingdown or armadillo";
-        }
-      }
+      args.error = ParseKnownNames(arg, argv[++i], kModels, args.models);
     } else if (arg == "--rates" && has_value) {
       args.error = ParseRates(argv[++i], args.rates);
     } else {
