@@ -307,7 +307,9 @@ struct FeaturePoints {
 
 void SelectCrease(std::span<const Vec3f> points, const LeafGeometry& g, uint32_t keep, int8_t sign,
                   PointBatch& out) {
-  const uint32_t on_line = keep <= 2 ? keep : keep >= 8 ? 3 : 2;
+  // Two thirds of the budget (rounded up) go on the line: the edge is what a crease leaf is kept
+  // for, and 2 or 3 points a leaf left edges only half covered at 1 M points, 10 %.
+  const uint32_t on_line = (2 * keep + 2) / 3;
   FeaturePoints line{points, g.plane_count == 2 && FitIsSharp(points, g), {}, {}};
   if (g.plane_count != 2 ||
       !CreaseLinePoints(points, g, on_line, line.sharp, line.placed, line.taken)) {

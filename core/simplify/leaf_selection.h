@@ -35,11 +35,13 @@ bool FeatureCrossesLeaf(const LeafGeometry& geometry, std::span<const Vec3f> poi
 
 // Appends `keep` points representing the leaf to `out` (which has normals and features), with
 // normals multiplied by `sign`. `points` are the leaf's own points followed by those of special
-// leaves merged into it. Flat: the point nearest the mean, then farthest-point spread. Crease: 2–3
-// points on the fitted crease line (tag crease), then spread points of the two planes (tag flat,
-// normal of their plane). Corner: the apex (tag corner, normal the corner direction), points on
-// the three crease rays from it (tag crease), then spread points. Without a usable fit the
-// thesis's fallbacks apply. REQUIRES: keep <= points.size().
+// leaves merged into it. Flat: the point nearest the mean, then farthest-point spread. Crease: two
+// thirds of `keep` (rounded up) along the fitted crease line (tag crease), then spread points of
+// the two planes (tag flat, normal of their plane). Corner: the apex (tag corner, normal the
+// corner direction), points on the three crease rays from it (tag crease), then spread points.
+// Feature points are the fitted places themselves on a sharp feature (every point of the leaf on
+// its planes), else the leaf's points nearest them, so that they lie on a rounded surface.
+// Without a usable fit the thesis's fallbacks apply. REQUIRES: keep <= points.size().
 void SelectLeafPoints(std::span<const Vec3f> points, const LeafGeometry& geometry, uint32_t keep,
                       int8_t sign, PointBatch& out);
 

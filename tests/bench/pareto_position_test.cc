@@ -73,21 +73,21 @@ TEST(ParetoPositionTest, FandiskAtTenPercent) {
   const Standing s = Measure("fandisk.off");
   ASSERT_GE(s.peers.size(), 4u);
   EXPECT_FALSE(s.Dominated());
-  // Measured: edge share 28.2 % against the variation-driven hierarchy's 19.1 %, edge mean 1.835e-3
-  // against 1.913e-3; D2 76.0 dB against 77.7 (that hierarchy, whose Hausdorff is 10 times
+  // Measured: edge share 30.8 % against the variation-driven hierarchy's 19.1 %, edge mean 1.715e-3
+  // against 1.913e-3; D2 76.5 dB against 77.7 (that hierarchy, whose Hausdorff is 10 times
   // pcm's); Hausdorff 1.23 × the voxel grid's; Chamfer 1.11 × the size-driven hierarchy's; D1
-  // 0.91 dB below the voxel grid's.
+  // 0.92 dB below the voxel grid's.
   double best_share = 0, best_mean = 1;
   for (const QualityScores& p : s.peers) {
     best_share = std::max(best_share, *p.edge_share);
     best_mean = std::min(best_mean, *p.edge_mean);
   }
-  EXPECT_GE(*s.pcm.edge_share, 1.3 * best_share);
+  EXPECT_GE(*s.pcm.edge_share, 1.5 * best_share);
   EXPECT_LE(*s.pcm.edge_mean, best_mean);
   EXPECT_LE(s.pcm.hausdorff, 1.26 * s.Best(&QualityScores::hausdorff, false));
   EXPECT_LE(s.pcm.chamfer, 1.13 * s.Best(&QualityScores::chamfer, false));
   EXPECT_GE(s.pcm.d1_db, s.Best(&QualityScores::d1_db, true) - 1.1);
-  EXPECT_GE(s.pcm.d2_db, s.Best(&QualityScores::d2_db, true) - 2.0);
+  EXPECT_GE(s.pcm.d2_db, s.Best(&QualityScores::d2_db, true) - 1.5);
   EXPECT_LE(s.pcm.surface_mean, 1e-7);
 }
 

@@ -54,7 +54,7 @@ TEST(LeafSelectionTest, SharpCreaseKeepsPointsOnItsLine) {
     EXPECT_NEAR(out.positions()[i].x(), 0, 1e-5);
     EXPECT_NEAR(out.positions()[i].z(), 0, 1e-5);
   }
-  EXPECT_EQ(on_line, 2);
+  EXPECT_EQ(on_line, 4);  // two thirds of 6
 }
 
 TEST(LeafSelectionTest, RoundedCreaseKeepsTheInputPointsNearestItsLine) {
@@ -73,7 +73,7 @@ TEST(LeafSelectionTest, RoundedCreaseKeepsTheInputPointsNearestItsLine) {
     EXPECT_LE(std::abs(p.x()), 3 * nearest_off_ridge + 0.05f);
     EXPECT_NEAR(p.z(), 0.05f - std::sqrt(p.x() * p.x() + 0.05f * 0.05f), 1e-6);
   }
-  EXPECT_EQ(on_ridge, 2);
+  EXPECT_EQ(on_ridge, 4);
 }
 
 }  // namespace

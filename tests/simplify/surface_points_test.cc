@@ -69,7 +69,7 @@ TEST(SurfacePointsTest, CurvedModelKeepsInputPointsOnItsSurface) {
 
 TEST(SurfacePointsTest, MachinedPartKeepsPlacedPointsOnItsSharpCreases) {
   const SurfaceScores s = SimplifyAndScore("fandisk.off");
-  // Sharp creases keep points on their fitted lines (measured: 3,065 of 8,152 feature points; the
+  // Sharp creases keep points on their fitted lines (measured: 3,171 of 8,504 feature points; the
   // rest lie on fandisk's curved faces or where its creases round off), within the fit's error of
   // the mesh (mean 9.9e-9 over all kept points).
   EXPECT_GT(s.feature_points_not_input, s.feature_points / 4);
