@@ -228,8 +228,7 @@ CloudCommands::CloudCommands(CLI::App& app)
       ->add_option("--leaf-capacity", r.options.leaf_capacity,
                    "Octree leaves gathering each fan's candidates hold at most this many")
       ->capture_default_str();
-  refine_->add_option("--threads", r.threads, "Worker threads (0 = all cores)")
-      ->capture_default_str();
+  AddThreadsOption(*refine_, r.threads, "Worker threads (0 = all cores)");
   refine_->add_flag("--json", r.json, "Print the summary as JSON on stdout");
   AddEngineFlags(*refine_, r.engine);
   AddOutputFlags(*refine_, r.output_flags);
@@ -247,8 +246,7 @@ CloudCommands::CloudCommands(CLI::App& app)
       ->add_option("--mode", c.mode,
                    "auto (by point counts), compact or refined: which report to add")
       ->capture_default_str();
-  compare_->add_option("--threads", c.threads, "Worker threads (0 = all cores)")
-      ->capture_default_str();
+  AddThreadsOption(*compare_, c.threads, "Worker threads (0 = all cores)");
   compare_->add_flag("--json", c.json, "Print the report as JSON on stdout");
 #ifdef PCM_NETWORK
   AddRemoteFlags(*compare_, c.remote, /*server_required=*/false);
@@ -270,8 +268,7 @@ CloudCommands::CloudCommands(CLI::App& app)
       ->capture_default_str();
   render_->add_option("--view", v.flags.view, "front, side, top or iso")->capture_default_str();
   render_->add_option("--up", v.flags.up, "The model's up axis: z or y")->capture_default_str();
-  render_->add_option("--threads", v.flags.threads, "Worker threads (0 = all cores)")
-      ->capture_default_str();
+  AddThreadsOption(*render_, v.flags.threads, "Worker threads (0 = all cores)");
 }
 
 bool CloudCommands::selected() const {

@@ -23,7 +23,7 @@ struct CodecCommands::EncodeArgs {
   std::string input, output;
   OutputFlags flags;
   bool no_normals = false, no_tags = false;
-  uint32_t block_points = 65536;
+  uint64_t block_points = 65536;  // at most codec::kMaxBlockPoints
   bool json = false;
 };
 
@@ -97,7 +97,7 @@ int RunEncode(const auto& a, const std::atomic<bool>* cancelled) {
   const CloudInfo& info = (*source)->info();
   PcmzWriteOptions options =
       PcmzOptionsFor(a.flags, planes, OutputHeader{info.comments, info.origin});
-  options.block_points = a.block_points;
+  options.block_points = static_cast<uint32_t>(a.block_points);  // checked: codec::kMaxBlockPoints
   auto writer = OpenPcmzWriter(a.output, options);
   if (!writer.ok()) return Fail(writer.status());
   if (Status s = (*writer)->Write(sorted); !s.ok()) return Fail(s);
@@ -186,7 +186,8 @@ CodecCommands::CodecCommands(CLI::App& app)
       ->capture_default_str();
   encode_->add_flag("--no-normals", e.no_normals, "Leave the normals out");
   encode_->add_flag("--no-tags", e.no_tags, "Leave the feature tags out");
-  encode_->add_option("--block-points", e.block_points, "Points a block")->capture_default_str();
+  AddCountOption(*encode_, "--block-points", e.block_points, "Points a block (default 65536)",
+                 codec::kMaxBlockPoints);
   encode_->add_flag("--json", e.json, "Print the summary as JSON on stdout");
 
   DecodeArgs& d = *decode_args_;

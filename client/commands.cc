@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <limits>
 #include <memory>
 #include <string>
 
@@ -76,7 +77,8 @@ void AddSimplifyFlags(CLI::App& cmd, auto& a) {
   AddCountOption(cmd, "--target-points", a.target_points,
                  "Number of output points (instead of --rate)")
       ->excludes(rate);
-  cmd.add_option("--seed", a.options.seed, "Seed of every random choice")->capture_default_str();
+  AddWholeOption(cmd, "--seed", a.options.seed, "Seed of every random choice (default 1)", 0,
+                 std::numeric_limits<uint64_t>::max());
   cmd.add_option("--leaf-capacity", a.options.octree.leaf_capacity,
                  "Subdivide octree nodes holding more points than this")
       ->capture_default_str();
@@ -96,7 +98,7 @@ void AddSimplifyFlags(CLI::App& cmd, auto& a) {
                  "Plane-fit inlier distance, as a share of a leaf's diagonal")
       ->capture_default_str();
   cmd.add_flag("--no-plane-fit", a.no_plane_fit, "Classify by Table 6 thresholds alone");
-  cmd.add_option("--threads", a.threads, "Worker threads (0 = all cores)")->capture_default_str();
+  AddThreadsOption(cmd, a.threads, "Worker threads (0 = all cores)");
   cmd.add_flag("--json", a.json, "Print the summary as JSON on stdout");
   cmd.add_flag("--report", a.report,
                "Then compare the compact cloud with the input (as pcm compare does)");
@@ -123,7 +125,8 @@ Commands::Commands(CLI::App& app)
       ->required()
       ->check(NonEmptyPath());
   AddCountOption(*sample_, "--points", sample_args_->points, "Number of points")->required();
-  sample_->add_option("--seed", sample_args_->seed, "Seed")->capture_default_str();
+  AddWholeOption(*sample_, "--seed", sample_args_->seed, "Seed (default 1)", 0,
+                 std::numeric_limits<uint64_t>::max());
 
   info_ = app.add_subcommand("info", "Format, point count, attributes and bounding box of a cloud");
   info_->add_option("file", info_args_->file, "Cloud: PLY, XYZ, OFF or .pcmz")->required();

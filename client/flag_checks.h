@@ -25,6 +25,18 @@ int UsageFailure(const Status& status);
 CLI::Option* AddCountOption(CLI::App& command, const std::string& name, uint64_t& count,
                             const std::string& description, uint64_t max = kMaxCloudPoints);
 
+// The same for any whole number from `min` to `max` (a seed: 0 to 2^64 − 1): "'-5' is not a whole
+// number from 0 to 18446744073709551615".
+CLI::Option* AddWholeOption(CLI::App& command, const std::string& name, uint64_t& value,
+                            const std::string& description, uint64_t min, uint64_t max);
+
+// Worker threads a command may ask for: 0 (all cores) to this. CLI11 takes "-1" for an int.
+inline constexpr int kMaxThreads = 1024;
+
+// Adds `--threads` into `threads`: a whole number from 0 to kMaxThreads, else a usage error
+// naming the flag.
+CLI::Option* AddThreadsOption(CLI::App& command, int& threads, const std::string& description);
+
 // A check for a real-valued option: finite, and at least `min` (above it when `exclusive`);
 // otherwise "V must be at least MIN: WHY" ("above MIN", "positive"), which CLI11 prefixes with the
 // option's name.

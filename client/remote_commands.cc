@@ -230,9 +230,8 @@ ServiceCommands::ServiceCommands(CLI::App& app) {
                    "drops it (0: no pings)")
       ->envname("PCM_KEEPALIVE")
       ->capture_default_str();
-  serve_->add_option("--threads", c.threads, "Worker threads per job (0 = all cores)")
-      ->envname("PCM_THREADS")
-      ->capture_default_str();
+  AddThreadsOption(*serve_, c.threads, "Worker threads per job (0 = all cores)")
+      ->envname("PCM_THREADS");
 
   health_ = app.add_subcommand("health", "Ask a pcm server's health service; exit 0 if SERVING");
   AddRemoteFlags(*health_, health_flags_, /*server_required=*/true);

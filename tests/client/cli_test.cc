@@ -377,6 +377,41 @@ TEST(CliTest, CountsThatWrapOrRunAwayAreRefusedNamingTheFlag) {
   EXPECT_TRUE(NamesWith(dir.path(), "").empty()) << "something was written";
 }
 
+// Seeds, thread counts and block sizes that CLI11 would wrap or take as they are (-5 is 2^64 - 5
+// as a seed; -1 threads was run as "all cores") are refused, naming the flag, before any work.
+TEST(CliTest, SeedsThreadsAndBlockSizesOutOfRangeAreRefusedNamingTheFlag) {
+  testing::ScratchDir dir;
+  const std::string fandisk = testing::DataPath("fandisk.off"), out = dir.File("out.ply");
+  const std::string kitten = testing::DataPath("kitten.xyz");
+  const struct {
+    std::string args, says;
+  } cases[] = {
+      {"simplify " + kitten + " " + out + " --seed -5",
+       "--seed: '-5' is not a whole number from 0 to 18446744073709551615"},
+      {"sample " + fandisk + " " + out + " --points 10 --seed 18446744073709551616",
+       "--seed: '18446744073709551616' is not a whole number"},
+      {"sample " + fandisk + " " + out + " --points 10 --seed 1e3", "--seed: '1e3' is not"},
+      {"simplify " + kitten + " " + out + " --threads -1", "--threads: Value -1 not in range"},
+      {"refine " + kitten + " " + out + " --rate 2 --threads 5000",
+       "--threads: Value 5000 not in range 0 to 1024"},
+      {"compare " + kitten + " " + kitten + " --threads -3", "--threads: Value -3 not in range"},
+      {"encode " + kitten + " " + dir.File("out.pcmz") + " --block-points 0",
+       "--block-points: '0' is not a count from 1 to 262144"},
+      {"encode " + kitten + " " + dir.File("out.pcmz") + " --block-points 262145",
+       "--block-points: '262145' is not a count from 1 to 262144"},
+  };
+  for (const auto& c : cases) {
+    CommandRun run = PcmWithin(3, c.args);
+    EXPECT_EQ(run.exit_code, 2) << c.args << "\n" << run.out;
+    EXPECT_NE(run.out.find(c.says), std::string::npos) << c.args << "\n" << run.out;
+  }
+  EXPECT_TRUE(NamesWith(dir.path(), "").empty()) << "something was written";
+  // The ends of the ranges run.
+  EXPECT_EQ(Pcm("simplify " + kitten + " " + out + " --seed 18446744073709551615 --threads 1024")
+                .exit_code,
+            0);
+}
+
 // A target beyond what the job could ever hold is refused before work starts: above the most a
 // cloud holds, as --factor × input, --rate × the original count the header records, or more
 // than the output's file system has free.
