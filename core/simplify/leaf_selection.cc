@@ -196,17 +196,23 @@ bool CreaseLinePoints(std::span<const Vec3f> points, const LeafGeometry& g, uint
   }
   // The fitted line must run through the leaf, not beside it.
   if (!(nearest <= 0.25 * BoundingBox(points).Diagonal())) return false;
+  std::vector<uint32_t> piece(points.size(), 0);
+  if (t_max > t_min) {
+    for (size_t i = 0; i < points.size(); ++i) {
+      const double share = (along[i] - t_min) / (t_max - t_min);
+      piece[i] = std::min<uint32_t>(m - 1, static_cast<uint32_t>(share * m));
+    }
+  }
   for (uint32_t j = 0; j < m; ++j) {
     const Vec3d middle = g.anchor + (t_min + (j + 0.5) / m * (t_max - t_min)) * g.direction;
     if (sharp) {
       placed.push_back(middle);
       continue;
     }
+    // A piece's points are taken only by the fallback below for an earlier, empty piece.
     size_t best = points.size();
     for (size_t i = 0; i < points.size(); ++i) {
-      const double share = t_max > t_min ? (along[i] - t_min) / (t_max - t_min) : 0;
-      const bool in_piece = std::min<uint32_t>(m - 1, static_cast<uint32_t>(share * m)) == j;
-      if (in_piece && (best == points.size() || off_line[i] < off_line[best]) &&
+      if (piece[i] == j && (best == points.size() || off_line[i] < off_line[best]) &&
           std::find(taken.begin(), taken.end(), i) == taken.end()) {
         best = i;
       }
